@@ -1,0 +1,134 @@
+"""The ``drake-nav`` command line.
+
+Commands:
+    check SCENARIO   validate a scenario and print a summary
+    list             list the built-in scenarios
+
+SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
+status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
+set ``DRAKE_NAV_DEBUG=1`` to see the traceback of an unexpected internal error.
+"""
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+
+from drake_nav.resources import builtin_scenario_names
+from drake_nav.scenario import Scenario, load_scenario
+from drake_nav.validation import ConfigError
+
+__all__ = ["main", "scenario_summary"]
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_BAD_INPUT = 2
+
+
+def scenario_summary(s: Scenario) -> dict:
+    """A JSON-able summary of a scenario (what ``check`` prints)."""
+    x0, y0, x1, y1 = s.world.bounds
+    return {
+        "name": s.name,
+        "source": s.source,
+        "time_limit": s.time_limit,
+        "size": [x1 - x0, y1 - y0],
+        "area": (x1 - x0) * (y1 - y0),
+        "walls": s.world.walls,
+        "boxes": len(s.world.boxes),
+        "cylinders": len(s.world.cylinders),
+        "pedestrians": len(s.pedestrians),
+        "start": list(s.robot.start),
+        "goal": list(s.robot.goal),
+        "goal_tolerance": s.robot.goal_tolerance,
+        "start_goal_distance": s.start_goal_distance,
+    }
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    s = load_scenario(args.scenario)
+    info = scenario_summary(s)
+    if args.json:
+        print(json.dumps(info))
+        return EXIT_OK
+    w, h = info["size"]
+    sx, sy, syaw = info["start"]
+    gx, gy = info["goal"]
+    print(f"scenario    {s.name}  ({s.source})")
+    print(
+        f"room        {w:.2f} x {h:.2f} m ({info['area']:.1f} m^2), "
+        f"{'walls' if s.world.walls else 'no walls'}"
+    )
+    print(f"obstacles   {info['boxes']} boxes, {info['cylinders']} cylinders")
+    print(f"pedestrians {info['pedestrians']}")
+    print(
+        f"robot       start ({sx:.2f}, {sy:.2f}, yaw {syaw:.2f} rad) -> "
+        f"goal ({gx:.2f}, {gy:.2f}), tolerance {info['goal_tolerance']:.2f} m"
+    )
+    print(f"distance    {info['start_goal_distance']:.2f} m straight line start -> goal")
+    print(f"time limit  {s.time_limit:.1f} s")
+    print("ok")
+    return EXIT_OK
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    for name in builtin_scenario_names():
+        print(name)
+    return EXIT_OK
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's exit code for usage errors is 2 too
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="drake-nav", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+    p = sub.add_parser(
+        "check",
+        help="validate a scenario and print a summary",
+        description="Validate a scenario file (or built-in name) and print a "
+        "summary: size, obstacles, pedestrians, start-goal distance.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead")
+    p.set_defaults(func=_cmd_check)
+    p = sub.add_parser(
+        "list",
+        help="list the built-in scenarios",
+        description="List the names of the built-in scenarios.",
+    )
+    p.set_defaults(func=_cmd_list)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``drake-nav`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except ConfigError as e:
+        print(f"drake-nav: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("drake-nav: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:
+        if os.environ.get("DRAKE_NAV_DEBUG"):
+            raise
+        print(
+            f"drake-nav: internal error: {type(e).__name__}: {e} "
+            "(set DRAKE_NAV_DEBUG=1 for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,378 @@
+"""The frozen dataclasses carried on drake_nav's abstract ports (DESIGN.md's port table).
+
+Each message checks its invariants on construction (shapes, dtypes, finiteness where required)
+and stores read-only numpy copies of its arrays, so a value read from a Drake Context cannot be
+mutated by accident. Messages are small: Drake deep-copies abstract values on every update.
+
+Frames: ``_W`` arrays are in the world frame; scan angles are in the lidar's sensor frame (x
+ahead, y left). Angles are radians, lengths metres, times seconds of simulated time.
+"""
+
+import dataclasses as dc
+from typing import Any, ClassVar
+
+import numpy as np
+
+__all__ = [
+    "PATH_STATUSES",
+    "Clusters",
+    "LidarScan",
+    "MessageError",
+    "Path",
+    "ScanTruth",
+    "StaticMap",
+    "Tracks",
+]
+
+
+class MessageError(ValueError):
+    """A message whose contents break its invariants."""
+
+
+def _array(name: str, cls: str, value: Any, dtype: Any, shape: tuple, finite: bool) -> np.ndarray:
+    """A read-only copy of ``value`` with the given shape (-1: any length)."""
+    try:
+        arr = np.array(value, dtype=dtype, copy=True)
+    except (TypeError, ValueError) as e:
+        raise MessageError(
+            f"{cls}.{name}: cannot convert to {np.dtype(dtype).name}: {e}"
+        ) from None
+    if arr.ndim != len(shape) or any(
+        s not in (-1, a) for s, a in zip(shape, arr.shape, strict=True)
+    ):
+        want = "(" + ", ".join("N" if s == -1 else str(s) for s in shape) + ")"
+        raise MessageError(f"{cls}.{name}: expected shape {want}, got {arr.shape}")
+    if finite and arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+        bad = int(np.count_nonzero(~np.isfinite(arr)))
+        raise MessageError(f"{cls}.{name}: {bad} non-finite entries (must all be finite)")
+    arr.setflags(write=False)
+    return arr
+
+
+def _same_length(cls: str, **arrays: np.ndarray) -> int:
+    lengths = {k: len(v) for k, v in arrays.items()}
+    if len(set(lengths.values())) > 1:
+        raise MessageError(f"{cls}: arrays differ in length: {lengths}")
+    return next(iter(lengths.values()), 0)
+
+
+def _check_time(cls: str, t: float) -> float:
+    t = float(t)
+    if not np.isfinite(t):
+        raise MessageError(f"{cls}.t: must be finite, got {t}")
+    return t
+
+
+@dc.dataclass(frozen=True, eq=False)
+class LidarScan:
+    """One 2D scan in the sensor frame.
+
+    Attributes:
+        ranges: (N,) m; ``inf`` where a beam has no return, NaN where a (faulty) sensor
+            reported nothing usable. Consumers must treat both as "no return".
+        angles: (N,) rad, beam directions in the sensor frame, increasing, finite.
+        t: s, simulated time of the scan.
+    """
+
+    ranges: np.ndarray
+    angles: np.ndarray
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "LidarScan"
+        ranges = _array("ranges", c, self.ranges, float, (-1,), finite=False)
+        angles = _array("angles", c, self.angles, float, (-1,), finite=True)
+        _same_length(c, ranges=ranges, angles=angles)
+        if np.any(ranges < 0):
+            raise MessageError(f"{c}.ranges: negative ranges")
+        if len(angles) > 1 and np.any(np.diff(angles) <= 0):
+            raise MessageError(f"{c}.angles: must be strictly increasing")
+        object.__setattr__(self, "ranges", ranges)
+        object.__setattr__(self, "angles", angles)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(N,) bool: beams with a finite return."""
+        return np.isfinite(self.ranges)
+
+
+@dc.dataclass(frozen=True, eq=False)
+class ScanTruth:
+    """Ground truth of one scan, for evaluation only (no navigation system reads it).
+
+    Attributes:
+        p_W: (N, 2) m, world-frame hit points, NaN where a beam has no return.
+        labels: (N,) int, -1 no return, 0 static obstacle, k + 1 pedestrian k.
+        t: s.
+    """
+
+    NONE: ClassVar[int] = -1
+    STATIC: ClassVar[int] = 0
+
+    p_W: np.ndarray
+    labels: np.ndarray
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "ScanTruth"
+        p_W = _array("p_W", c, self.p_W, float, (-1, 2), finite=False)
+        labels = _array("labels", c, self.labels, np.int64, (-1,), finite=True)
+        _same_length(c, p_W=p_W, labels=labels)
+        if np.any(labels < -1):
+            raise MessageError(f"{c}.labels: must be >= -1")
+        hit = labels >= 0
+        if not np.all(np.isfinite(p_W[hit])) or not np.all(np.isnan(p_W[~hit])):
+            raise MessageError(f"{c}.p_W: must be finite exactly where labels >= 0")
+        object.__setattr__(self, "p_W", p_W)
+        object.__setattr__(self, "labels", labels)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+
+@dc.dataclass(frozen=True, eq=False)
+class Clusters:
+    """Person-sized clusters of one scan, the tracker's candidate measurements.
+
+    Attributes:
+        centroids: (K, 2) m, mean of each cluster's world points.
+        extents: (K,) m, largest distance between two points of the cluster.
+        counts: (K,) int, points in the cluster (>= 1).
+        centers: (K, 2) m, fitted centre of the person (circle fit of the visible arc).
+        center_covs: (K, 2, 2) m^2, covariance of each fitted centre (symmetric, PSD).
+        t: s, time of the scan.
+    """
+
+    centroids: np.ndarray
+    extents: np.ndarray
+    counts: np.ndarray
+    centers: np.ndarray
+    center_covs: np.ndarray
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "Clusters"
+        arrays = {
+            "centroids": _array("centroids", c, self.centroids, float, (-1, 2), True),
+            "extents": _array("extents", c, self.extents, float, (-1,), True),
+            "counts": _array("counts", c, self.counts, np.int64, (-1,), True),
+            "centers": _array("centers", c, self.centers, float, (-1, 2), True),
+            "center_covs": _array("center_covs", c, self.center_covs, float, (-1, 2, 2), True),
+        }
+        _same_length(c, **arrays)
+        if np.any(arrays["counts"] < 1) or np.any(arrays["extents"] < 0):
+            raise MessageError(f"{c}: counts must be >= 1 and extents >= 0")
+        _check_covariances(c, "center_covs", arrays["center_covs"])
+        for k, v in arrays.items():
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+    def __len__(self) -> int:
+        return len(self.counts)
+
+    @classmethod
+    def empty(cls, t: float = 0.0) -> "Clusters":
+        return cls(
+            np.zeros((0, 2)),
+            np.zeros(0),
+            np.zeros(0, int),
+            np.zeros((0, 2)),
+            np.zeros((0, 2, 2)),
+            t,
+        )
+
+
+def _check_covariances(cls: str, name: str, covs: np.ndarray) -> None:
+    if covs.size == 0:
+        return
+    if not np.allclose(covs, np.swapaxes(covs, -1, -2), rtol=1e-9, atol=1e-12):
+        raise MessageError(f"{cls}.{name}: covariances must be symmetric")
+    if np.min(np.linalg.eigvalsh(covs)) < -1e-9:
+        raise MessageError(f"{cls}.{name}: covariances must be positive semi-definite")
+
+
+@dc.dataclass(frozen=True, eq=False)
+class StaticMap:
+    """A bounded occupancy grid of the static world, in the world frame.
+
+    Cell (i, j) covers x in [origin[0] + j * resolution, + resolution) and y in
+    [origin[1] + i * resolution, + resolution): rows are y, columns are x.
+
+    Attributes:
+        origin: (2,) m, world coordinates of the grid's lower-left corner.
+        resolution: m, side of a square cell.
+        log_odds: (H, W), occupancy log-odds per cell (0: unknown).
+        occupied_threshold: cells with log-odds above this are occupied.
+        t: s, time of the last scan merged.
+    """
+
+    origin: np.ndarray
+    resolution: float
+    log_odds: np.ndarray
+    occupied_threshold: float = 0.5
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "StaticMap"
+        object.__setattr__(self, "origin", _array("origin", c, self.origin, float, (2,), True))
+        grid = _array("log_odds", c, self.log_odds, float, (-1, -1), True)
+        object.__setattr__(self, "log_odds", grid)
+        res = float(self.resolution)
+        if not np.isfinite(res) or res <= 0:
+            raise MessageError(f"{c}.resolution: must be > 0, got {res}")
+        object.__setattr__(self, "resolution", res)
+        thr = float(self.occupied_threshold)
+        if not np.isfinite(thr):
+            raise MessageError(f"{c}.occupied_threshold: must be finite")
+        object.__setattr__(self, "occupied_threshold", thr)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.log_odds.shape  # type: ignore[return-value]
+
+    def occupied(self) -> np.ndarray:
+        """(H, W) bool occupancy."""
+        return self.log_odds > self.occupied_threshold
+
+    def occupied_points(self) -> np.ndarray:
+        """(M, 2) m, world coordinates of the centres of the occupied cells."""
+        rows, cols = np.nonzero(self.occupied())
+        return self.origin + (np.column_stack([cols, rows]) + 0.5) * self.resolution
+
+    def cell_of(self, p_W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Row, column indices of world points and a mask of those inside the grid."""
+        p = np.atleast_2d(np.asarray(p_W, float))
+        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
+        cols, rows = ij[:, 0], ij[:, 1]
+        h, w = self.shape
+        inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        return rows, cols, inside
+
+
+@dc.dataclass(frozen=True, eq=False)
+class Tracks:
+    """Tracked people: constant-velocity Kalman estimates.
+
+    Attributes:
+        ids: (K,) int, unique track ids.
+        means: (K, 4), state [px, py, vx, vy] in m and m/s, world frame.
+        covs: (K, 4, 4), state covariance (symmetric, PSD).
+        ages: (K,) s since the track was created.
+        hits: (K,) int, scans with an associated measurement.
+        misses: (K,) int, consecutive scans without one.
+        moving: (K,) bool, the speed estimate is significant.
+        confirmed: (K,) bool, enough hits to be trusted.
+        t: s, time of the estimate.
+    """
+
+    ids: np.ndarray
+    means: np.ndarray
+    covs: np.ndarray
+    ages: np.ndarray
+    hits: np.ndarray
+    misses: np.ndarray
+    moving: np.ndarray
+    confirmed: np.ndarray
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "Tracks"
+        arrays = {
+            "ids": _array("ids", c, self.ids, np.int64, (-1,), True),
+            "means": _array("means", c, self.means, float, (-1, 4), True),
+            "covs": _array("covs", c, self.covs, float, (-1, 4, 4), True),
+            "ages": _array("ages", c, self.ages, float, (-1,), True),
+            "hits": _array("hits", c, self.hits, np.int64, (-1,), True),
+            "misses": _array("misses", c, self.misses, np.int64, (-1,), True),
+            "moving": _array("moving", c, self.moving, bool, (-1,), True),
+            "confirmed": _array("confirmed", c, self.confirmed, bool, (-1,), True),
+        }
+        _same_length(c, **arrays)
+        if len(np.unique(arrays["ids"])) != len(arrays["ids"]):
+            raise MessageError(f"{c}.ids: must be unique")
+        if np.any(arrays["hits"] < 0) or np.any(arrays["misses"] < 0):
+            raise MessageError(f"{c}: hits and misses must be >= 0")
+        _check_covariances(c, "covs", arrays["covs"])
+        for k, v in arrays.items():
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    @classmethod
+    def empty(cls, t: float = 0.0) -> "Tracks":
+        z = np.zeros(0)
+        return cls(
+            z.astype(int),
+            np.zeros((0, 4)),
+            np.zeros((0, 4, 4)),
+            z,
+            z.astype(int),
+            z.astype(int),
+            z.astype(bool),
+            z.astype(bool),
+            t,
+        )
+
+
+#: Path statuses: `none` before the first plan, `ok` a usable path, the others a failure.
+PATH_STATUSES = ("none", "ok", "no_path", "goal_in_obstacle", "start_in_obstacle")
+
+
+@dc.dataclass(frozen=True, eq=False)
+class Path:
+    """A planned path resampled at fixed spacing.
+
+    Attributes:
+        x, y: (M,) m, world frame.
+        theta: (M,) rad, heading of the path tangent.
+        curvature: (M,) 1/m, signed (positive turns left).
+        s: (M,) m, arc length from the first point, starting at 0 and non-decreasing.
+        status: one of PATH_STATUSES; arrays are empty unless ``ok``.
+        reason: human-readable detail for a failure status.
+        t: s, simulated time the path was planned.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    curvature: np.ndarray
+    s: np.ndarray
+    status: str = "ok"
+    reason: str = ""
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        c = "Path"
+        arrays = {
+            k: _array(k, c, getattr(self, k), float, (-1,), True)
+            for k in ("x", "y", "theta", "curvature", "s")
+        }
+        n = _same_length(c, **arrays)
+        if self.status not in PATH_STATUSES:
+            raise MessageError(f"{c}.status: {self.status!r} is not one of {PATH_STATUSES}")
+        if self.status == "ok" and n < 2:
+            raise MessageError(f"{c}: an `ok` path needs at least 2 points, got {n}")
+        if self.status != "ok" and n:
+            raise MessageError(f"{c}: a `{self.status}` path carries no points")
+        s = arrays["s"]
+        if n and (abs(s[0]) > 1e-12 or np.any(np.diff(s) < 0)):
+            raise MessageError(f"{c}.s: must start at 0 and be non-decreasing")
+        for k, v in arrays.items():
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "t", _check_time(c, self.t))
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    @property
+    def length(self) -> float:
+        """Arc length of the path (m); 0 when it carries no points."""
+        return float(self.s[-1]) if len(self.s) else 0.0
+
+    @classmethod
+    def failed(cls, status: str, reason: str = "", t: float = 0.0) -> "Path":
+        """A path with no points and a non-`ok` status."""
+        z = np.zeros(0)
+        return cls(z, z, z, z, z, status=status, reason=reason, t=t)

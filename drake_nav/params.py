@@ -1,0 +1,231 @@
+"""Parameter dataclasses of every component, with units and the paper's defaults.
+
+A scenario's ``params`` section overrides any subset of them, e.g.::
+
+    params:
+      platform: {v_max: 1.0}
+      planner: {density: 10.0}
+
+Defaults come from the paper (Chen & Liu): Table I for the platform and the lidar, Fig. 3 for
+the planner's density and largest edge. Each class checks its values on construction (bounds in
+the field declarations, relations in ``_relations``) and raises
+:class:`~drake_nav.validation.ConfigError` naming the field and value.
+
+This module is pure Python (no pydrake), so the algorithm cores can import it.
+"""
+
+import dataclasses as dc
+import math
+from collections.abc import Iterator
+from typing import Any
+
+from drake_nav.validation import ConfigError, check_values, num
+
+__all__ = [
+    "ClustererParams",
+    "DWAParams",
+    "FollowerParams",
+    "GVOParams",
+    "LidarParams",
+    "OdometryParams",
+    "Params",
+    "PlannerParams",
+    "PlatformParams",
+    "TrackerParams",
+]
+
+
+class _Validated:
+    """Mixin: validate on construction, attributing errors to the class name."""
+
+    def __post_init__(self) -> None:
+        try:
+            check_values(self)
+        except ConfigError as e:
+            raise ConfigError(
+                None, f"{type(self).__name__}.{e.field}", e.value, e.reason
+            ) from None
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        return iter(())
+
+
+@dc.dataclass
+class PlatformParams(_Validated):
+    """The Turtlebot (Kobuki base); paper Table I for the speed limits."""
+
+    v_max: float = num(1.6, gt=0.0)  # m/s, largest forward speed (Table I)
+    v_min: float = num(0.0, le=0.0)  # m/s, most negative speed; 0: the lidar is blind behind
+    w_max: float = num(math.pi, gt=0.0)  # rad/s, largest |yaw rate| (Table I)
+    a_max: float = num(1.0, gt=0.0)  # m/s^2, largest |linear acceleration|
+    alpha_max: float = num(4.0, gt=0.0)  # rad/s^2, largest |angular acceleration|
+    robot_radius: float = num(0.177, gt=0.0)  # m, footprint radius of the Kobuki base
+    wheel_radius: float = num(0.035, gt=0.0)  # m
+    wheel_separation: float = num(0.23, gt=0.0)  # m, distance between the wheel contacts
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        if self.wheel_separation >= 2 * self.robot_radius:
+            yield (
+                "wheel_separation",
+                self.wheel_separation,
+                f"must be < 2 * robot_radius = {2 * self.robot_radius:g}",
+            )
+
+
+@dc.dataclass
+class LidarParams(_Validated):
+    """SICK TiM561 2D lidar (paper Table I)."""
+
+    fov_deg: float = num(270.0, gt=0.0, le=360.0)  # deg, field of view centred ahead
+    num_beams: int = num(811, ge=2)  # beams over the field of view (1/3 deg apart by default)
+    range_min: float = num(0.05, ge=0.0)  # m, returns nearer than this read as no return
+    range_max: float = num(10.0, gt=0.0)  # m, returns farther than this read as no return
+    rate_hz: float = num(15.0, gt=0.0)  # Hz, scan rate
+    noise_std: float = num(0.02, ge=0.0)  # m, Gaussian range noise (seeded per scan)
+    mount_height: float = num(0.30, gt=0.0)  # m, height of the scan plane above the floor
+
+    @property
+    def resolution_deg(self) -> float:
+        """Angle between neighbouring beams (deg)."""
+        return self.fov_deg / (self.num_beams - 1)
+
+    @property
+    def period(self) -> float:
+        """Scan period (s)."""
+        return 1.0 / self.rate_hz
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        if self.range_min >= self.range_max:
+            yield ("range_min", self.range_min, f"must be < range_max = {self.range_max:g}")
+
+
+@dc.dataclass
+class OdometryParams(_Validated):
+    """Pose estimate published to navigation; noise and drift default to off."""
+
+    rate_hz: float = num(15.0, gt=0.0)  # Hz, publication rate
+    position_noise_std: float = num(0.0, ge=0.0)  # m, white noise on x and y
+    yaw_noise_std: float = num(0.0, ge=0.0)  # rad, white noise on yaw
+    velocity_noise_std: float = num(0.0, ge=0.0)  # m/s and rad/s, white noise on [v, w]
+    position_drift: float = num(0.0, ge=0.0)  # m per m travelled, random-walk drift of x, y
+    yaw_drift: float = num(0.0, ge=0.0)  # rad per rad turned, random-walk drift of yaw
+
+
+@dc.dataclass
+class ClustererParams(_Validated):
+    """DBSCAN clustering of the scan and the static occupancy map (paper Sec. III-A)."""
+
+    eps: float = num(0.25, gt=0.0)  # m, DBSCAN neighbourhood radius
+    min_samples: int = num(3, ge=1)  # points in a neighbourhood for a core point
+    max_person_extent: float = num(0.8, gt=0.0)  # m, larger clusters are never people
+    cluster_range: float = num(6.0, gt=0.0)  # m, returns farther than this are static only
+    map_resolution: float = num(0.05, gt=0.0)  # m, occupancy grid cell size
+    log_odds_hit: float = num(0.85, gt=0.0)  # log-odds added to a cell hit by a static return
+    log_odds_miss: float = num(0.4, gt=0.0)  # log-odds removed from a cell a beam passes
+    log_odds_occupied: float = num(0.5, gt=0.0)  # threshold above which a cell is occupied
+    log_odds_max: float = num(3.5, gt=0.0)  # log-odds clamp (keeps the map able to clear)
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        if self.log_odds_occupied >= self.log_odds_max:
+            yield (
+                "log_odds_occupied",
+                self.log_odds_occupied,
+                f"must be < log_odds_max = {self.log_odds_max:g}",
+            )
+
+
+@dc.dataclass
+class TrackerParams(_Validated):
+    """Constant-velocity Kalman tracker of people, state [px, py, vx, vy]."""
+
+    accel_noise_std: float = num(1.0, gt=0.0)  # m/s^2, white-acceleration process noise
+    measurement_noise_std: float = num(0.05, gt=0.0)  # m, floor on the centre-fit noise
+    initial_velocity_std: float = num(1.0, gt=0.0)  # m/s, prior on a new track's velocity
+    gate_chi2: float = num(9.21, gt=0.0)  # Mahalanobis d^2 gate (99% for 2 dof)
+    confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
+    max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
+    moving_speed: float = num(0.2, gt=0.0)  # m/s, speed a track must show to be `moving`
+    person_radius: float = num(0.3, gt=0.0)  # m, radius fitted to a person's arc
+
+
+@dc.dataclass
+class PlannerParams(_Validated):
+    """Informed RRT* (paper Algorithm 1, Fig. 3)."""
+
+    density: float = num(8.0, gt=0.0)  # nodes/m^2 inside the informed ellipse (Fig. 3)
+    first_density: float = num(1.0, gt=0.0)  # nodes/m^2 of the first, low-density RRT* pass
+    max_edge: float = num(0.6, gt=0.0)  # m, largest distance between two nodes (Fig. 3)
+    clearance_margin: float = num(0.1, ge=0.0)  # m, dis_th = robot_radius + this
+    angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
+    rewire_radius: float = num(1.2, gt=0.0)  # m, neighbourhood searched while rewiring
+    max_nodes: int = num(20000, ge=10)  # cap on any pass's node budget
+    path_spacing: float = num(0.05, gt=0.0)  # m, spacing of the resampled spline
+    replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
+    seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        if self.first_density > self.density:
+            yield ("first_density", self.first_density, f"must be <= density = {self.density:g}")
+
+
+@dc.dataclass
+class FollowerParams(_Validated):
+    """Klancar path follower (paper eq. 2-6)."""
+
+    xi: float = num(0.7, gt=0.0)  # damping of the gains k1 = k3 = 2 xi sqrt(w_r^2 + g v_r^2)
+    g: float = num(5.0, gt=0.0)  # 1/m^2, gain k2 = g |v_r|; a large g zigzags
+    v_cruise: float = num(0.8, gt=0.0)  # m/s, reference speed on straight path
+    lookahead: float = num(0.3, ge=0.0)  # m, reference taken this far ahead of the closest point
+
+
+@dc.dataclass
+class GVOParams(_Validated):
+    """Generalized velocity obstacles (paper Algorithm 3, eq. 7-8).
+
+    Thresholds left at ``None`` are derived from the platform's limits (see the GVO module).
+    """
+
+    n_actions: int = num(500, ge=2)  # sampled (v, w) actions
+    dt: float = num(0.1, gt=0.0)  # s, step of the predicted arcs
+    t_s_th: float | None = num(None, gt=0.0)  # s, static look-ahead window
+    t_d_th: float | None = num(None, gt=0.0)  # s, dynamic (people) look-ahead window
+    t_c_th: float | None = num(None, gt=0.0)  # s, stop when every action collides sooner
+    dis_sta: float | None = num(None, gt=0.0)  # m, static points farther away are ignored
+    p_th: float = num(0.1, gt=0.0, lt=1.0)  # threshold on the normalised person PDF
+    static_margin: float = num(0.05, ge=0.0)  # m, added to the robot radius for static points
+    w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
+    w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
+    seed: int = num(0, ge=0)  # offset added to the episode seed for random action samples
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:
+            yield ("t_c_th", self.t_c_th, f"must be < t_d_th = {self.t_d_th:g}")
+
+
+@dc.dataclass
+class DWAParams(_Validated):
+    """Dynamic window approach (Fox, Burgard, Thrun 1997)."""
+
+    heading_weight: float = num(0.8, ge=0.0)  # weight of the heading-to-goal score
+    clearance_weight: float = num(0.2, ge=0.0)  # weight of the clearance score
+    velocity_weight: float = num(0.1, ge=0.0)  # weight of the forward-speed score
+    predict_time: float = num(2.0, gt=0.0)  # s, horizon of each simulated arc
+    dt: float = num(0.1, gt=0.0)  # s, step of the simulated arcs
+    n_v: int = num(11, ge=2)  # samples of v in the window
+    n_w: int = num(21, ge=2)  # samples of w in the window
+    clearance_cap: float = num(2.0, gt=0.0)  # m, clearance beyond this scores the same
+
+
+@dc.dataclass
+class Params:
+    """All component parameters; a scenario's ``params`` section overrides any subset."""
+
+    platform: PlatformParams = dc.field(default_factory=PlatformParams)
+    lidar: LidarParams = dc.field(default_factory=LidarParams)
+    odometry: OdometryParams = dc.field(default_factory=OdometryParams)
+    clusterer: ClustererParams = dc.field(default_factory=ClustererParams)
+    tracker: TrackerParams = dc.field(default_factory=TrackerParams)
+    planner: PlannerParams = dc.field(default_factory=PlannerParams)
+    follower: FollowerParams = dc.field(default_factory=FollowerParams)
+    gvo: GVOParams = dc.field(default_factory=GVOParams)
+    dwa: DWAParams = dc.field(default_factory=DWAParams)

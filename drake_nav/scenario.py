@@ -1,0 +1,284 @@
+"""Scenario files: typed dataclasses, the loader and semantic validation.
+
+A scenario is a YAML file loaded with ``pydrake.common.yaml.yaml_load_typed`` into
+:class:`Scenario`. :func:`load_scenario` wraps Drake's loader so that every error reads
+``FILE: field.path = value: what is wrong`` and raises :class:`ScenarioError`.
+
+Example (every key but ``world.bounds``, ``robot.start``, ``robot.goal`` and a pedestrian's
+``waypoints`` and ``speed`` is optional)::
+
+    name: head_on
+    time_limit: 40.0                  # s
+    world:
+      bounds: [0.0, 0.0, 10.0, 8.0]   # x_min, y_min, x_max, y_max (m)
+      walls: true                     # walls whose inner faces lie on the bounds
+      boxes:     [{center: [3.0, 2.0], size: [1.0, 0.5], yaw: 0.0}]
+      cylinders: [{center: [5.0, 5.5], radius: 0.3}]
+    robot:
+      start: [1.0, 4.0, 0.0]          # x, y, yaw
+      goal: [8.5, 4.0]
+    pedestrians:
+      - waypoints: [[9.5, 4.0], [0.5, 4.0]]
+        speed: 1.0
+    params:
+      platform: {v_max: 1.2}
+"""
+
+import dataclasses as dc
+import math
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_nav.params import Params
+from drake_nav.resources import builtin_scenario_names, scenarios_dir
+from drake_nav.validation import ConfigError, check_raw, check_values, num, seq
+
+__all__ = [
+    "BoxSpec",
+    "CylinderSpec",
+    "FaultsSpec",
+    "PedestrianSpec",
+    "RobotSpec",
+    "Scenario",
+    "ScenarioError",
+    "WorldSpec",
+    "load_scenario",
+    "scenario_from_string",
+]
+
+#: Largest scenario file accepted (bytes); larger files are refused before parsing.
+MAX_FILE_BYTES = 1_000_000
+
+#: Pedestrian behaviours known to this version (the `behavior` key).
+BEHAVIORS = ("scripted",)
+
+
+class ScenarioError(ConfigError):
+    """A scenario that cannot be loaded; the message names file, field and value."""
+
+
+@dc.dataclass
+class BoxSpec:
+    """A box welded to the floor."""
+
+    center: list[float] = seq(lambda: [0.0, 0.0], length=2)  # m, x, y
+    size: list[float] = seq(lambda: [1.0, 1.0], length=2, gt=0.0)  # m, side lengths along x, y
+    yaw: float = num(0.0)  # rad
+    height: float = num(1.0, gt=0.0)  # m
+
+
+@dc.dataclass
+class CylinderSpec:
+    """A vertical cylinder welded to the floor."""
+
+    center: list[float] = seq(lambda: [0.0, 0.0], length=2)  # m, x, y
+    radius: float = num(0.3, gt=0.0)  # m
+    height: float = num(1.0, gt=0.0)  # m
+
+
+@dc.dataclass
+class WorldSpec:
+    """The static world: a rectangular room with boxes and cylinders."""
+
+    bounds: list[float] = seq(list, length=4, required=True)  # m, x_min, y_min, x_max, y_max
+    walls: bool = True  # walls whose inner faces lie on the bounds
+    boxes: list[BoxSpec] = dc.field(default_factory=list)
+    cylinders: list[CylinderSpec] = dc.field(default_factory=list)
+
+    def _relations(self):
+        if len(self.bounds) != 4:
+            return
+        x0, y0, x1, y1 = self.bounds
+        if x1 <= x0:
+            yield ("bounds", self.bounds, "x_max must be greater than x_min")
+        if y1 <= y0:
+            yield ("bounds", self.bounds, "y_max must be greater than y_min")
+
+
+@dc.dataclass
+class RobotSpec:
+    """The robot's task."""
+
+    start: list[float] = seq(list, length=3, required=True)  # m, m, rad: x, y, yaw
+    goal: list[float] = seq(list, length=2, required=True)  # m: x, y
+    goal_tolerance: float = num(0.25, gt=0.0)  # m, the one tolerance of follower and episode
+
+
+@dc.dataclass
+class PedestrianSpec:
+    """A scripted person who walks its waypoints in order, blind to the robot.
+
+    Speed and start time are jittered per seed: speed + U(-speed_jitter, +speed_jitter) and
+    start_time + U(0, start_time_jitter).
+    """
+
+    waypoints: list[list[float]] = seq(list, min_length=1, item_length=2, required=True)  # m
+    speed: float = num(1.0, gt=0.0, required=True)  # m/s, walking speed
+    start_time: float = num(0.0, ge=0.0)  # s, when the person starts walking
+    radius: float = num(0.3, gt=0.0)  # m, the person's cylinder radius
+    speed_jitter: float = num(0.0, ge=0.0)  # m/s, half-width of the uniform speed jitter
+    start_time_jitter: float = num(0.0, ge=0.0)  # s, width of the uniform start-time jitter
+    behavior: str = "scripted"  # one of BEHAVIORS
+
+    def _relations(self):
+        if self.behavior not in BEHAVIORS:
+            yield ("behavior", self.behavior, f"unknown behavior (known: {', '.join(BEHAVIORS)})")
+        if self.speed_jitter >= self.speed:
+            yield ("speed_jitter", self.speed_jitter, f"must be < speed = {self.speed:g}")
+
+
+@dc.dataclass
+class FaultsSpec:
+    """Sensor and pose faults. None are defined yet: any key here is an error."""
+
+
+@dc.dataclass
+class Scenario:
+    """A navigation scenario; see the module docstring for the file format."""
+
+    name: str = ""  # defaults to the file's stem
+    time_limit: float = num(40.0, gt=0.0)  # s
+    world: WorldSpec = dc.field(default_factory=WorldSpec, metadata={"required": True})
+    robot: RobotSpec = dc.field(default_factory=RobotSpec, metadata={"required": True})
+    pedestrians: list[PedestrianSpec] = dc.field(default_factory=list)
+    faults: FaultsSpec = dc.field(default_factory=FaultsSpec)
+    params: Params = dc.field(default_factory=Params)
+    source: str = dc.field(default="", metadata={"internal": True})  # file it was loaded from
+
+    @property
+    def start_goal_distance(self) -> float:
+        """Straight-line distance from start to goal (m)."""
+        (x0, y0, _), (x1, y1) = self.robot.start, self.robot.goal
+        return math.hypot(x1 - x0, y1 - y0)
+
+
+def _obstacle_distance(scenario: Scenario, x: float, y: float) -> list[tuple[str, float]]:
+    """Signed distances (m) from (x, y) to every static obstacle, with their field paths."""
+    out = []
+    w = scenario.world
+    if w.walls:
+        x0, y0, x1, y1 = w.bounds
+        out.append(("world.walls", min(x - x0, x1 - x, y - y0, y1 - y)))
+    for i, b in enumerate(w.boxes):
+        c, s = math.cos(b.yaw), math.sin(b.yaw)
+        dx, dy = x - b.center[0], y - b.center[1]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        qx, qy = abs(lx) - b.size[0] / 2, abs(ly) - b.size[1] / 2
+        outside = math.hypot(max(qx, 0.0), max(qy, 0.0))
+        out.append((f"world.boxes[{i}]", outside + min(max(qx, qy), 0.0)))
+    for i, cyl in enumerate(w.cylinders):
+        d = math.hypot(x - cyl.center[0], y - cyl.center[1]) - cyl.radius
+        out.append((f"world.cylinders[{i}]", d))
+    return out
+
+
+def _semantic_checks(s: Scenario):
+    """Yield (field, value, reason) for every semantic problem, most basic first."""
+    x0, y0, x1, y1 = s.world.bounds
+    r = s.params.platform.robot_radius
+
+    def inside(p):
+        return x0 <= p[0] <= x1 and y0 <= p[1] <= y1
+
+    for key, point in (("robot.start", s.robot.start), ("robot.goal", s.robot.goal)):
+        if not inside(point):
+            yield (key, point, f"outside world.bounds {s.world.bounds}")
+            continue
+        for where, d in _obstacle_distance(s, point[0], point[1]):
+            if d < r:
+                yield (
+                    key,
+                    point,
+                    f"within the robot radius ({r:g} m) of {where} (distance {d:.3f} m)",
+                )
+                break
+    for i, p in enumerate(s.pedestrians):
+        for j, wp in enumerate(p.waypoints):
+            if not inside(wp):
+                yield (
+                    f"pedestrians[{i}].waypoints[{j}]",
+                    wp,
+                    f"outside world.bounds {s.world.bounds}",
+                )
+
+
+def _load_text(text: str, source: str, name_default: str) -> Scenario:
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise ScenarioError(
+            source, "(root)", f"<YAML at {where}>", f"not valid YAML: {problem}"
+        ) from None
+    if raw is None:
+        raise ScenarioError(source, "(root)", None, "the file is empty")
+    try:
+        check_raw(raw, Scenario, "")
+    except ConfigError as e:
+        raise ScenarioError(source, e.field, e.value, e.reason) from None
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except ConfigError as e:  # a parameter dataclass's own check
+        raise ScenarioError(source, e.field, e.value, e.reason) from None
+    except Exception as e:  # anything check_raw did not foresee: still name the file
+        raise ScenarioError(source, "(root)", "<file>", f"could not be loaded: {e}") from None
+    scenario.source = source
+    if not scenario.name:
+        scenario.name = name_default
+    try:
+        check_values(scenario)
+    except ConfigError as e:
+        raise ScenarioError(source, e.field, e.value, e.reason) from None
+    for field, value, reason in _semantic_checks(scenario):
+        raise ScenarioError(source, field, value, reason)
+    return scenario
+
+
+def scenario_from_string(text: str, name: str = "scenario") -> Scenario:
+    """Load a scenario from YAML text; errors name ``<string>`` as the file."""
+    return _load_text(text, "<string>", name)
+
+
+def load_scenario(name_or_path: "str | Path") -> Scenario:
+    """Load a scenario by built-in name (e.g. ``"head_on"``) or from a YAML file path.
+
+    Raises:
+        ScenarioError: the message reads ``FILE: field.path = value: what is wrong``.
+    """
+    text_arg = str(name_or_path)
+    path = Path(text_arg)
+    if not path.suffix and not path.exists():
+        builtin = scenarios_dir() / f"{text_arg}.yaml"
+        if builtin.exists():
+            path = builtin
+        else:
+            names = ", ".join(builtin_scenario_names())
+            raise ScenarioError(
+                text_arg,
+                "(root)",
+                text_arg,
+                f"no such file and no built-in scenario of that name (built-in: {names})",
+            )
+    source = str(path)
+    if not path.is_file():
+        raise ScenarioError(source, "(root)", source, "no such file")
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ScenarioError(
+            source, "(root)", f"<{size} bytes>", f"file too large (limit {MAX_FILE_BYTES} bytes)"
+        )
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError(
+            source, "(root)", f"<byte {e.start}>", "not a UTF-8 text file"
+        ) from None
+    except OSError as e:
+        raise ScenarioError(source, "(root)", source, f"cannot be read: {e.strerror}") from None
+    if "\x00" in text:
+        raise ScenarioError(source, "(root)", "<binary>", "not a text file (contains NUL)")
+    return _load_text(text, source, path.stem)

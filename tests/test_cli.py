@@ -1,0 +1,72 @@
+"""The drake-nav command line: exit codes and messages, no tracebacks."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from drake_nav.cli import main
+
+
+def run_cli(*args):
+    """Run the installed console script (falling back to the module) in a subprocess."""
+    exe = shutil.which("drake-nav")
+    cmd = [exe, *args] if exe else [sys.executable, "-m", "drake_nav.cli", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def test_check_builtin_prints_summary():
+    out = run_cli("check", "head_on")
+    assert out.returncode == 0, out.stderr
+    assert "head_on" in out.stdout
+    assert "10.00 x 8.00 m" in out.stdout
+    assert "1 boxes, 1 cylinders" in out.stdout
+    assert "7.50 m straight line" in out.stdout  # |(8.5, 4) - (1, 4)|
+
+
+def test_check_json(capsys):
+    assert main(["check", "crossing", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["name"] == "crossing"
+    assert info["size"] == [10.0, 8.0]
+    assert info["boxes"] == 2 and info["pedestrians"] == 1
+    assert info["start_goal_distance"] == pytest.approx(8.0)
+
+
+def test_check_bad_file_exits_2_with_message_and_no_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("world: {bounds: [0, 0, 5, 5]}\nrobot: {start: [1, 1, 0], goal: [9, 9]}\n")
+    out = run_cli("check", str(bad))
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        f"drake-nav: error: {bad}: robot.goal = [9.0, 9.0]: outside world.bounds "
+        "[0.0, 0.0, 5.0, 5.0]"
+    )
+    assert "Traceback" not in out.stderr and out.stdout == ""
+
+
+def test_unknown_scenario_and_bad_usage(capsys):
+    assert main(["check", "no_such_scenario"]) == 2
+    assert "no built-in scenario of that name" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["frobnicate"])
+    assert info.value.code == 2
+    with pytest.raises(SystemExit) as info:
+        main(["check"])
+    assert info.value.code == 2
+
+
+@pytest.mark.parametrize("command", [[], ["check"], ["list"]])
+def test_help_for_every_command(command, capsys):
+    with pytest.raises(SystemExit) as info:
+        main([*command, "--help"])
+    assert info.value.code == 0
+    assert "usage: drake-nav" in capsys.readouterr().out
+
+
+def test_list_names_builtins(capsys):
+    assert main(["list"]) == 0
+    names = capsys.readouterr().out.split()
+    assert {"empty_room", "head_on", "crossing"} <= set(names)
