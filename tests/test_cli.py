@@ -1,9 +1,9 @@
 """The drake-nav command line: exit codes and messages, no tracebacks."""
 
 import json
-import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -11,9 +11,10 @@ from drake_nav.cli import main
 
 
 def run_cli(*args):
-    """Run the installed console script (falling back to the module) in a subprocess."""
-    exe = shutil.which("drake-nav")
-    cmd = [exe, *args] if exe else [sys.executable, "-m", "drake_nav.cli", *args]
+    """Run the console script installed beside this interpreter, in a subprocess."""
+    exe = Path(sys.executable).parent / "drake-nav"
+    assert exe.exists(), f"the drake-nav console script is not installed beside {sys.executable}"
+    cmd = [str(exe), *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
