@@ -3,6 +3,7 @@
 Commands:
     check SCENARIO   validate a scenario and print a summary
     list             list the built-in scenarios
+    world SCENARIO   drive the robot open loop with a constant command; print the final pose
 
 SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
 status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
@@ -11,6 +12,7 @@ set ``DRAKE_NAV_DEBUG=1`` to see the traceback of an unexpected internal error.
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -72,6 +74,43 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _finite(name: str, value: float, *, positive: bool = False, nonneg: bool = False) -> float:
+    """Check a numeric command-line argument; raise ConfigError naming it."""
+    if not math.isfinite(value):
+        raise ConfigError(None, name, value, "must be a finite number")
+    if positive and value <= 0:
+        raise ConfigError(None, name, value, "must be > 0")
+    if nonneg and value < 0:
+        raise ConfigError(None, name, value, "must be >= 0")
+    return value
+
+
+def _cmd_world(args: argparse.Namespace) -> int:
+    from drake_nav.open_loop import drive_open_loop
+
+    scenario = load_scenario(args.scenario)
+    v = _finite("--v", args.v)
+    w = _finite("--w", args.w)
+    duration = _finite("--duration", args.duration, positive=True)
+    if args.seed < 0:
+        raise ConfigError(None, "--seed", args.seed, "must be >= 0")
+    result = drive_open_loop(scenario, v, w, duration, seed=args.seed)
+    info = result.summary()
+    if args.json:
+        print(json.dumps(info))
+        return EXIT_OK
+    x, y, yaw = info["final_pose"]
+    print(
+        f"scenario    {scenario.name}: command v = {v:g} m/s, w = {w:g} rad/s for {duration:g} s"
+    )
+    print(f"final pose  x = {x:.3f} m, y = {y:.3f} m, yaw = {yaw:.3f} rad (ground truth)")
+    print(
+        f"time        {info['sim_time_s']:.2f} s simulated in {info['wall_time_s']:.2f} s "
+        f"({info['real_time_factor']:.1f}x real time)"
+    )
+    return EXIT_OK
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     for name in builtin_scenario_names():
         print(name)
@@ -98,6 +137,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     p.set_defaults(func=_cmd_check)
+    p = sub.add_parser(
+        "world",
+        help="drive the robot open loop with a constant command",
+        description="Drive the robot from rest with a constant command (v, w) through the "
+        "DiffDriveController (saturated and rate-limited to the platform's limits) and print "
+        "the final true pose and the real-time factor.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
+    p.add_argument("--v", type=float, default=0.5, help="forward speed, m/s (default 0.5)")
+    p.add_argument("--w", type=float, default=0.0, help="yaw rate, rad/s (default 0)")
+    p.add_argument("--duration", type=float, default=5.0, help="simulated s (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object: final_pose, sim_time_s, wall_time_s, real_time_factor",
+    )
+    p.set_defaults(func=_cmd_world)
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",

@@ -57,8 +57,8 @@ class PlatformParams(_Validated):
     v_max: float = num(1.6, gt=0.0)  # m/s, largest forward speed (Table I)
     v_min: float = num(0.0, le=0.0)  # m/s, most negative speed; 0: the lidar is blind behind
     w_max: float = num(math.pi, gt=0.0)  # rad/s, largest |yaw rate| (Table I)
-    a_max: float = num(1.0, gt=0.0)  # m/s^2, largest |linear acceleration|
-    alpha_max: float = num(4.0, gt=0.0)  # rad/s^2, largest |angular acceleration|
+    a_max: float = num(2.0, gt=0.0)  # m/s^2, largest |linear acceleration|
+    alpha_max: float = num(6.0, gt=0.0)  # rad/s^2, largest |angular acceleration|
     robot_radius: float = num(0.177, gt=0.0)  # m, footprint radius of the Kobuki base
     wheel_radius: float = num(0.035, gt=0.0)  # m
     wheel_separation: float = num(0.23, gt=0.0)  # m, distance between the wheel contacts

@@ -59,7 +59,7 @@ def test_unknown_scenario_and_bad_usage(capsys):
     assert info.value.code == 2
 
 
-@pytest.mark.parametrize("command", [[], ["check"], ["list"]])
+@pytest.mark.parametrize("command", [[], ["check"], ["list"], ["world"]])
 def test_help_for_every_command(command, capsys):
     with pytest.raises(SystemExit) as info:
         main([*command, "--help"])
@@ -71,3 +71,38 @@ def test_list_names_builtins(capsys):
     assert main(["list"]) == 0
     names = capsys.readouterr().out.split()
     assert {"empty_room", "head_on", "crossing"} <= set(names)
+
+
+def test_world_json_keys_and_values(capsys):
+    assert (
+        main(["world", "empty_room", "--v", "0.5", "--w", "0", "--duration", "2", "--json"]) == 0
+    )
+    info = json.loads(capsys.readouterr().out)
+    assert set(info) == {"final_pose", "sim_time_s", "wall_time_s", "real_time_factor"}
+    assert info["sim_time_s"] == pytest.approx(2.0)
+    x, y, yaw = info["final_pose"]
+    # From (1, 4) heading +x: 2 s at 0.5 m/s less half the 0.25 s ramp at a_max = 2 m/s^2.
+    assert x == pytest.approx(1.0 + 0.5 * 2.0 - 0.5 * 0.25 / 2, abs=0.01)
+    assert y == pytest.approx(4.0, abs=1e-3) and yaw == pytest.approx(0.0, abs=1e-3)
+    assert info["real_time_factor"] > 0
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--v", "nan"], "--v = nan: must be a finite number"),
+        (["--w", "inf"], "--w = inf: must be a finite number"),
+        (["--duration", "0"], "--duration = 0.0: must be > 0"),
+        (["--seed", "-1"], "--seed = -1: must be >= 0"),
+    ],
+)
+def test_world_bad_arguments(args, message, capsys):
+    assert main(["world", "empty_room", *args]) == 2
+    assert capsys.readouterr().err.strip() == f"drake-nav: error: {message}"
+
+
+def test_world_bad_argument_type_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["world", "empty_room", "--v", "fast"])
+    assert info.value.code == 2
+    assert "invalid float value: 'fast'" in capsys.readouterr().err

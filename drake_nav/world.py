@@ -1,0 +1,345 @@
+"""The world builder: a scenario to one discrete MultibodyPlant + SceneGraph.
+
+``build_world(builder, scenario, seed=...)`` adds to a ``DiagramBuilder``:
+
+- the plant (SAP solver, point contact, time step 2e-3 s by default) and its SceneGraph;
+- the ground (a half space), the walls (inner faces on the bounds), boxes and cylinders, all
+  welded to the world;
+- the Turtlebot (``models/turtlebot.sdf``), which moves only through wheel-ground contact; its
+  wheel actuators are PD velocity servos (p = 0, d = 1) fed through the plant's desired-state
+  port;
+- the pedestrians: each a chain world -> prismatic x -> light body -> prismatic y -> body carrying
+  a 1.7 m cylinder, PD-tracked from a ``TrajectorySource`` of its route. Their contacts with
+  anything are filtered: they walk their script, blind to the robot, and the episode monitor
+  judges robot-person collisions from geometry;
+- ground truth for evaluation: ``RobotTruth`` (true pose and velocity of the robot) and a
+  multiplexer of every pedestrian's ``[x, y, vx, vy]``.
+
+Nothing in Python runs per plant step: the trajectory sources, PD servos and multiplexers are
+Drake's C++ systems, and the truth outputs are computed only when something evaluates them.
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.geometry import (
+    Box,
+    CollisionFilterDeclaration,
+    Cylinder,
+    GeometryId,
+    GeometrySet,
+    ProximityProperties,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import (
+    Body,
+    Frame,
+    ModelInstanceIndex,
+    PdControllerGains,
+    PrismaticJoint,
+    SpatialInertia,
+    UnitInertia,
+)
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_nav.pedestrians import Route, pedestrian_route
+from drake_nav.resources import models_dir
+from drake_nav.scenario import Scenario
+from drake_nav.systems.truth import RobotTruth
+
+__all__ = ["PEDESTRIAN_HEIGHT", "WALL_THICKNESS", "World", "build_world"]
+
+WALL_THICKNESS = 0.1  # m
+WALL_HEIGHT = 1.0  # m
+PEDESTRIAN_HEIGHT = 1.7  # m
+PEDESTRIAN_MASS = 60.0  # kg, the body carried by the y joint
+PEDESTRIAN_CARRIAGE_MASS = 1.0  # kg, the light body between the x and y joints
+PEDESTRIAN_PD_OMEGA = 20.0  # rad/s, natural frequency of the pedestrians' PD tracking
+WHEEL_DAMPING = 1.0  # N m s/rad, the wheel servos' d gain (p = 0: velocity control)
+GROUND_FRICTION = 1.0
+GROUND_DEPTH = 1.0  # m
+GROUND_STIFFNESS = 1.0e8  # N/m
+# SAP caps a contact's stiffness by the "near-rigid" regime (beta = 1 by default); at dt 2e-3
+# that cap let the stiff wheels sink 0.8 mm, which shrank the rolling radius by 1.2%. beta 0.1
+# lets the wheels' 1e6 N/m through (about 12 um of sink).
+SAP_NEAR_RIGID_THRESHOLD = 0.1
+
+_STATIC_RGBA = np.array([0.55, 0.5, 0.45, 1.0])
+_WALL_RGBA = np.array([0.7, 0.7, 0.7, 0.35])
+_PEDESTRIAN_RGBA = np.array([0.9, 0.55, 0.2, 1.0])
+
+
+@dc.dataclass
+class World:
+    """What ``build_world`` added, for wiring and evaluation.
+
+    Attributes:
+        scenario: the scenario it was built from.
+        seed: the seed of the pedestrians' jitter.
+        plant, scene_graph: the MultibodyPlant and its SceneGraph.
+        robot: the Turtlebot's model instance.
+        base_body: the Turtlebot's base_link body.
+        lidar_frame: the frame of the scan plane (0.30 m above the floor).
+        wheel_actuator_names: actuator names in actuator order (the order of the robot's
+            desired-state port).
+        pedestrians: one model instance per pedestrian.
+        routes: one timed route per pedestrian (with the seed's jitter).
+        robot_geometry_ids, ground_geometry_id, static_geometry_ids, pedestrian_geometry_ids:
+            the SceneGraph geometries by role in the world (the lidar skips the robot's own and
+            the ground).
+        robot_truth: output port ``[x, y, yaw, v, w]`` of the true robot state (evaluation only).
+        pedestrian_truth: output port ``[x0, y0, vx0, vy0, x1, ...]`` of the true pedestrian
+            states (evaluation only; size 0 without pedestrians).
+    """
+
+    scenario: Scenario
+    seed: int
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    robot: ModelInstanceIndex
+    base_body: Body
+    lidar_frame: Frame
+    wheel_actuator_names: list[str]
+    pedestrians: list[ModelInstanceIndex]
+    routes: list[Route]
+    robot_geometry_ids: list[GeometryId]
+    ground_geometry_id: GeometryId
+    static_geometry_ids: list[GeometryId]
+    pedestrian_geometry_ids: list[GeometryId]
+    robot_truth: OutputPort
+    pedestrian_truth: OutputPort
+
+    @property
+    def robot_desired_state_input(self):
+        """The plant's desired-state input port of the robot's wheel servos."""
+        return self.plant.get_desired_state_input_port(self.robot)
+
+
+def _static_properties() -> ProximityProperties:
+    props = ProximityProperties()
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(0.5, 0.5))
+    return props
+
+
+def _add_static(plant: MultibodyPlant, name: str, shape, X_WG: RigidTransform, rgba: np.ndarray):
+    world = plant.world_body()
+    gid = plant.RegisterCollisionGeometry(world, X_WG, shape, name, _static_properties())
+    plant.RegisterVisualGeometry(world, X_WG, shape, name + "_visual", rgba)
+    return gid
+
+
+def _add_walls(plant: MultibodyPlant, bounds: list[float]) -> list[GeometryId]:
+    x0, y0, x1, y1 = bounds
+    t, h = WALL_THICKNESS, WALL_HEIGHT
+    w, d = x1 - x0, y1 - y0
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    walls = {
+        "wall_south": ((cx, y0 - t / 2), (w + 2 * t, t)),
+        "wall_north": ((cx, y1 + t / 2), (w + 2 * t, t)),
+        "wall_west": ((x0 - t / 2, cy), (t, d)),
+        "wall_east": ((x1 + t / 2, cy), (t, d)),
+    }
+    ids = []
+    for name, ((px, py), (sx, sy)) in walls.items():
+        X = RigidTransform([px, py, h / 2])
+        ids.append(_add_static(plant, name, Box(sx, sy, h), X, _WALL_RGBA))
+    return ids
+
+
+def _add_pedestrian(plant: MultibodyPlant, index: int, radius: float, start: np.ndarray):
+    instance = plant.AddModelInstance(f"pedestrian_{index}")
+    tiny = UnitInertia(1e-3, 1e-3, 1e-3)
+    carriage = plant.AddRigidBody(
+        f"pedestrian_{index}_carriage",
+        instance,
+        SpatialInertia(PEDESTRIAN_CARRIAGE_MASS, np.zeros(3), tiny),
+    )
+    body = plant.AddRigidBody(
+        f"pedestrian_{index}_body",
+        instance,
+        SpatialInertia.SolidCylinderWithMass(
+            PEDESTRIAN_MASS, radius, PEDESTRIAN_HEIGHT, [0.0, 0.0, 1.0]
+        ),
+    )
+    jx = plant.AddJoint(
+        PrismaticJoint(
+            f"pedestrian_{index}_x", plant.world_frame(), carriage.body_frame(), [1.0, 0.0, 0.0]
+        )
+    )
+    jy = plant.AddJoint(
+        PrismaticJoint(
+            f"pedestrian_{index}_y", carriage.body_frame(), body.body_frame(), [0.0, 1.0, 0.0]
+        )
+    )
+    jx.set_default_translation(float(start[0]))
+    jy.set_default_translation(float(start[1]))
+    # PD tracking of the route: critically damped at PEDESTRIAN_PD_OMEGA for the mass each joint
+    # moves (x carries both bodies). Effort is unlimited: the script is the truth.
+    for joint, mass in ((jx, PEDESTRIAN_MASS + PEDESTRIAN_CARRIAGE_MASS), (jy, PEDESTRIAN_MASS)):
+        actuator = plant.AddJointActuator(joint.name(), joint)
+        w = PEDESTRIAN_PD_OMEGA
+        actuator.set_controller_gains(PdControllerGains(p=mass * w * w, d=2.0 * mass * w))
+    X_BG = RigidTransform([0.0, 0.0, PEDESTRIAN_HEIGHT / 2])
+    shape = Cylinder(radius, PEDESTRIAN_HEIGHT)
+    gid = plant.RegisterCollisionGeometry(
+        body, X_BG, shape, f"pedestrian_{index}", ProximityProperties()
+    )
+    plant.RegisterVisualGeometry(body, X_BG, shape, f"pedestrian_{index}_visual", _PEDESTRIAN_RGBA)
+    return instance, gid
+
+
+def _route_source(route: Route) -> TrajectorySource:
+    traj = PiecewisePolynomial.FirstOrderHold(route.times, route.points.T)
+    return TrajectorySource(traj, output_derivative_order=1, zero_derivatives_beyond_limits=True)
+
+
+def build_world(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    *,
+    seed: int = 0,
+    time_step: float = 2e-3,
+) -> World:
+    """Add the scenario's plant, scene graph, robot, pedestrians and truth outputs to builder.
+
+    Args:
+        builder: the diagram builder to add to.
+        scenario: a loaded scenario.
+        seed: episode seed (>= 0); it jitters the pedestrians' speeds and start times.
+        time_step: s, the plant's discrete step (> 0).
+
+    Returns:
+        A :class:`World`. The robot's desired-state input (``world.robot_desired_state_input``)
+        is left for the caller to connect (e.g. to a DiffDriveController).
+    """
+    if not (np.isfinite(time_step) and time_step > 0):
+        raise ValueError(f"time_step = {time_step!r}: must be a finite number > 0")
+    if seed < 0:
+        raise ValueError(f"seed = {seed!r}: must be >= 0")
+    config = MultibodyPlantConfig(
+        time_step=time_step,
+        discrete_contact_approximation="sap",
+        contact_model="point",
+        sap_near_rigid_threshold=SAP_NEAR_RIGID_THRESHOLD,
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+
+    parser = Parser(plant)
+    parser.package_map().Add("drake_nav", str(models_dir()))
+    (robot,) = parser.AddModels(url="package://drake_nav/turtlebot.sdf")
+    base = plant.GetBodyByName("base_link", robot)
+    x, y, yaw = scenario.robot.start
+    plant.SetDefaultFloatingBaseBodyPose(
+        base, RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0])
+    )
+    # Actuator order (the order of the desired-state port) is the order of declaration.
+    actuators = [
+        plant.GetJointActuatorByName(name, robot)
+        for name in ("left_wheel_joint", "right_wheel_joint")
+    ]
+    for actuator in actuators:
+        actuator.set_controller_gains(PdControllerGains(p=0.0, d=WHEEL_DAMPING))
+
+    ground_props = ProximityProperties()
+    ground_props.AddProperty(
+        "material", "coulomb_friction", CoulombFriction(GROUND_FRICTION, GROUND_FRICTION)
+    )
+    # Point-contact stiffnesses combine in series: a stiff floor leaves each body's own
+    # stiffness in charge (stiff wheels, so the rolling radius stays 0.035 m; soft casters).
+    ground_props.AddProperty("material", "point_contact_stiffness", GROUND_STIFFNESS)
+    # A thick box rather than a HalfSpace (which deformable contact warns about), its top face
+    # at z = 0 and reaching well past the room.
+    x0, y0, x1, y1 = scenario.world.bounds
+    ground = plant.RegisterCollisionGeometry(
+        plant.world_body(),
+        RigidTransform([(x0 + x1) / 2, (y0 + y1) / 2, -GROUND_DEPTH / 2]),
+        Box(x1 - x0 + 20.0, y1 - y0 + 20.0, GROUND_DEPTH),
+        "ground",
+        ground_props,
+    )
+
+    static_ids = []
+    if scenario.world.walls:
+        static_ids += _add_walls(plant, scenario.world.bounds)
+    for i, b in enumerate(scenario.world.boxes):
+        X = RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [*b.center, b.height / 2])
+        static_ids.append(_add_static(plant, f"box_{i}", Box(*b.size, b.height), X, _STATIC_RGBA))
+    for i, c in enumerate(scenario.world.cylinders):
+        X = RigidTransform([*c.center, c.height / 2])
+        shape = Cylinder(c.radius, c.height)
+        static_ids.append(_add_static(plant, f"cylinder_{i}", shape, X, _STATIC_RGBA))
+
+    routes = [pedestrian_route(p, seed, i) for i, p in enumerate(scenario.pedestrians)]
+    pedestrians, ped_ids = [], []
+    for i, (spec, route) in enumerate(zip(scenario.pedestrians, routes, strict=True)):
+        instance, gid = _add_pedestrian(plant, i, spec.radius, route.points[0])
+        pedestrians.append(instance)
+        ped_ids.append(gid)
+
+    plant.Finalize()
+    assert [plant.get_joint_actuator(i).name() for i in plant.GetJointActuatorIndices(robot)] == [
+        a.name() for a in actuators
+    ], "wheel actuator order changed"
+
+    inspector = scene_graph.model_inspector()
+    robot_ids = [
+        gid
+        for body_index in plant.GetBodyIndices(robot)
+        for gid in plant.GetCollisionGeometriesForBody(plant.get_body(body_index))
+    ]
+    if ped_ids:
+        everything = GeometrySet(list(inspector.GetAllGeometryIds()))
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration()
+            .ExcludeBetween(GeometrySet(ped_ids), everything)
+            .ExcludeWithin(GeometrySet(ped_ids))
+        )
+
+    for i, (instance, route) in enumerate(zip(pedestrians, routes, strict=True)):
+        source = builder.AddNamedSystem(f"pedestrian_{i}_route", _route_source(route))
+        builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(instance))
+
+    truth = builder.AddNamedSystem("robot_truth", RobotTruth(base.index()))
+    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        truth.GetInputPort("body_spatial_velocities"),
+    )
+    if pedestrians:
+        mux = builder.AddNamedSystem("pedestrian_truth", Multiplexer([4] * len(pedestrians)))
+        for i, instance in enumerate(pedestrians):
+            builder.Connect(plant.get_state_output_port(instance), mux.get_input_port(i))
+        ped_truth = mux.get_output_port()
+    else:
+        ped_truth = builder.AddNamedSystem(
+            "pedestrian_truth", ConstantVectorSource(np.zeros(0))
+        ).get_output_port()
+
+    return World(
+        scenario=scenario,
+        seed=seed,
+        plant=plant,
+        scene_graph=scene_graph,
+        robot=robot,
+        base_body=base,
+        lidar_frame=plant.GetFrameByName("lidar_frame", robot),
+        wheel_actuator_names=[a.name() for a in actuators],
+        pedestrians=pedestrians,
+        routes=routes,
+        robot_geometry_ids=robot_ids,
+        ground_geometry_id=ground,
+        static_geometry_ids=static_ids,
+        pedestrian_geometry_ids=ped_ids,
+        robot_truth=truth.GetOutputPort("robot_state"),
+        pedestrian_truth=ped_truth,
+    )
