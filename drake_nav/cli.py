@@ -16,6 +16,7 @@ import math
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.scenario import Scenario, load_scenario
@@ -85,6 +86,19 @@ def _finite(name: str, value: float, *, positive: bool = False, nonneg: bool = F
     return value
 
 
+def _output_file(name: str, value: str, suffix: str) -> Path:
+    """Check an output file argument: the right suffix and a writable directory."""
+    path = Path(value)
+    if path.suffix.lower() != suffix:
+        raise ConfigError(None, name, value, f"must end in {suffix}")
+    parent = path.resolve().parent
+    if not parent.is_dir():
+        raise ConfigError(None, name, value, f"directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ConfigError(None, name, value, f"directory {parent} is not writable")
+    return path
+
+
 def _cmd_world(args: argparse.Namespace) -> int:
     from drake_nav.open_loop import drive_open_loop
 
@@ -94,8 +108,26 @@ def _cmd_world(args: argparse.Namespace) -> int:
     duration = _finite("--duration", args.duration, positive=True)
     if args.seed < 0:
         raise ConfigError(None, "--seed", args.seed, "must be >= 0")
-    result = drive_open_loop(scenario, v, w, duration, seed=args.seed)
+    meshcat = None
+    if args.meshcat:
+        from drake_nav.visualization import make_meshcat
+
+        meshcat = make_meshcat()
+        print(f"meshcat     {meshcat.web_url()} (paced at real time)", flush=True)
+    record = _output_file("--record", args.record, ".html") if args.record else None
+    result = drive_open_loop(
+        scenario,
+        v,
+        w,
+        duration,
+        seed=args.seed,
+        meshcat=meshcat,
+        record=record,
+        realtime_rate=1.0 if args.meshcat else 0.0,
+    )
     info = result.summary()
+    if record:
+        info["record"] = str(record)
     if args.json:
         print(json.dumps(info))
         return EXIT_OK
@@ -108,6 +140,8 @@ def _cmd_world(args: argparse.Namespace) -> int:
         f"time        {info['sim_time_s']:.2f} s simulated in {info['wall_time_s']:.2f} s "
         f"({info['real_time_factor']:.1f}x real time)"
     )
+    if record:
+        print(f"replay      {record}")
     return EXIT_OK
 
 
@@ -150,9 +184,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=5.0, help="simulated s (default 5)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="show it live in Meshcat (localhost only), paced at real time",
+    )
+    p.add_argument(
+        "--record", metavar="FILE.html", help="write a self-contained HTML replay to FILE.html"
+    )
+    p.add_argument(
         "--json",
         action="store_true",
-        help="print one JSON object: final_pose, sim_time_s, wall_time_s, real_time_factor",
+        help="print one JSON object: final_pose, sim_time_s, wall_time_s, real_time_factor "
+        "(and record, with --record)",
     )
     p.set_defaults(func=_cmd_world)
     p = sub.add_parser(

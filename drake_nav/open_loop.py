@@ -17,8 +17,9 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Ve
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.scenario import Scenario
 from drake_nav.systems.diff_drive import DiffDriveController
+from drake_nav.systems.lidar import Lidar2D
 from drake_nav.systems.odometry import Odometry
-from drake_nav.world import World, build_world
+from drake_nav.world import World, add_lidar, build_world
 
 __all__ = ["OpenLoopResult", "build_open_loop_diagram", "drive_open_loop"]
 
@@ -75,6 +76,7 @@ class OpenLoopDiagram:
     pedestrian_log: VectorLogSink
     command_log: VectorLogSink
     odometry_log: VectorLogSink
+    lidar: Lidar2D | None
 
 
 def build_open_loop_diagram(
@@ -84,9 +86,10 @@ def build_open_loop_diagram(
     *,
     seed: int = 0,
     limit_acceleration: bool = True,
+    lidar: bool = True,
     meshcat=None,
 ) -> OpenLoopDiagram:
-    """World + DiffDriveController fed a constant ``[v, w]`` + Odometry + truth loggers."""
+    """World + DiffDriveController fed a constant ``[v, w]`` + Odometry (+ Lidar2D) + loggers."""
     for name, value in (("v", v), ("w", w)):
         if not math.isfinite(value):
             raise ValueError(f"{name} = {value!r}: must be a finite number")
@@ -126,14 +129,23 @@ def build_open_loop_diagram(
     command_log.set_name("applied_command_log")
     odo_log = LogVectorOutput(odometry.GetOutputPort("robot_pose"), builder, period)
     odo_log.set_name("odometry_log")
+    lidar_system = add_lidar(builder, world, seed=seed) if lidar else None
     if meshcat is not None:
         from drake_nav.visualization import add_world_visualization
 
-        add_world_visualization(builder, world, meshcat)
+        add_world_visualization(builder, world, meshcat, lidar=lidar_system)
     diagram = builder.Build()
     diagram.set_name("open_loop")
     return OpenLoopDiagram(
-        diagram, world, controller, odometry, truth_log, ped_log, command_log, odo_log
+        diagram,
+        world,
+        controller,
+        odometry,
+        truth_log,
+        ped_log,
+        command_log,
+        odo_log,
+        lidar_system,
     )
 
 
@@ -145,7 +157,9 @@ def drive_open_loop(
     *,
     seed: int = 0,
     limit_acceleration: bool = True,
+    lidar: bool = True,
     meshcat=None,
+    record: "str | None" = None,
     realtime_rate: float = 0.0,
 ) -> OpenLoopResult:
     """Drive from rest with a constant command for ``duration`` seconds of simulated time.
@@ -157,20 +171,41 @@ def drive_open_loop(
         duration: s of simulated time (> 0).
         seed: episode seed (pedestrian jitter, odometry noise).
         limit_acceleration: rate-limit the command to the platform's acceleration limits.
+        lidar: include the Lidar2D (its scan points are drawn in Meshcat).
         meshcat: a ``pydrake.geometry.Meshcat`` to draw in, or None.
+        record: path of a self-contained HTML replay to write (needs ``meshcat``; one is made
+            on localhost if None).
         realtime_rate: pace the simulation (1.0 = real time); 0 runs as fast as possible.
     """
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r}: must be a finite number > 0")
+    if record is not None and meshcat is None:
+        from drake_nav.visualization import make_meshcat
+
+        meshcat = make_meshcat()
     built = build_open_loop_diagram(
-        scenario, v, w, seed=seed, limit_acceleration=limit_acceleration, meshcat=meshcat
+        scenario,
+        v,
+        w,
+        seed=seed,
+        limit_acceleration=limit_acceleration,
+        lidar=lidar,
+        meshcat=meshcat,
     )
+    if record is not None:
+        from drake_nav.visualization import start_recording
+
+        start_recording(meshcat)
     simulator = Simulator(built.diagram)
     simulator.set_target_realtime_rate(realtime_rate)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
+    if record is not None:
+        from drake_nav.visualization import save_recording
+
+        save_recording(meshcat, record)
     context = simulator.get_context()
     truth = built.truth_log.FindLog(context)
     peds = built.pedestrian_log.FindLog(context)

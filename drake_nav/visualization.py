@@ -1,16 +1,202 @@
-"""Meshcat views of the world (Drake's built-in Meshcat and MeshcatVisualizer)."""
+"""Meshcat views of the world (Drake's built-in Meshcat and MeshcatVisualizer).
 
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
-from pydrake.systems.framework import DiagramBuilder
+- :func:`make_meshcat` starts a Meshcat server listening on localhost only.
+- :func:`add_world_visualization` draws the plant's illustration geometry (robot, people,
+  obstacles) and, given a lidar, the scan points coloured by their truth label.
+- :func:`start_recording` / :func:`save_recording` write a self-contained HTML replay
+  (``Meshcat.StaticHtml``) that opens in a browser without a server.
 
-from drake_nav.world import World
+Meshcat recordings animate only transforms and properties, never new geometry, so the scan
+overlay is pre-allocated: two small spheres per drawn beam (one per colour), moved to the beam's
+hit point or parked out of sight below the floor at each scan. That way the replay shows the
+scan moving, not only its last frame.
+"""
 
-__all__ = ["add_world_visualization"]
+import os
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+    Role,
+    Sphere,
+)
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import Context, DiagramBuilder, EventStatus, LeafSystem
+
+from drake_nav.messages import ScanTruth
+
+__all__ = [
+    "RECORDING_FPS",
+    "ScanPointsVisualizer",
+    "add_world_visualization",
+    "make_meshcat",
+    "save_recording",
+    "start_recording",
+]
+
+#: Frames per second of recorded replays.
+RECORDING_FPS = 30.0
+#: Where unused overlay objects are parked (m below the floor).
+_PARKED = RigidTransform([0.0, 0.0, -50.0])
+STATIC_RGBA = Rgba(0.15, 0.45, 0.95, 1.0)
+PEDESTRIAN_RGBA = Rgba(0.95, 0.15, 0.2, 1.0)
+
+
+def make_meshcat(port: int | None = None) -> Meshcat:
+    """A Meshcat server on localhost only (port: None picks the first free from 7000)."""
+    params = MeshcatParams()
+    params.host = "localhost"
+    if port is not None:
+        params.port = port
+    return Meshcat(params)
+
+
+class ScanPointsVisualizer(LeafSystem):
+    """Draws the lidar's hit points in Meshcat, coloured static / pedestrian by truth label.
+
+    Publishes periodically (the lidar's period, offset by ``offset`` s so it draws the scan of
+    the same instant). Every ``stride``-th beam is drawn, as pre-allocated spheres whose
+    transforms are set at each publish (and recorded when the Meshcat is recording).
+
+    .. pydrake_system::
+
+        name: ScanPointsVisualizer
+        input_ports:
+        - scan_truth
+
+    Args:
+        meshcat: where to draw.
+        num_beams: beams per scan.
+        period: s, publish period (the lidar's).
+        stride: draw every stride-th beam (>= 1).
+        height: m, z at which points are drawn (the scan plane's).
+        offset: s, publish offset after the lidar's update.
+        path: Meshcat path of the overlay.
+    """
+
+    def __init__(
+        self,
+        meshcat: Meshcat,
+        num_beams: int,
+        period: float,
+        *,
+        stride: int = 5,
+        height: float = 0.30,
+        offset: float = 1e-3,
+        path: str = "/drake_nav/scan",
+    ):
+        super().__init__()
+        if stride < 1:
+            raise ValueError(f"stride = {stride!r}: must be >= 1")
+        self._meshcat = meshcat
+        self._beams = np.arange(0, num_beams, stride)
+        self._height = height
+        self._period = period
+        self._path = path
+        empty = ScanTruth(np.full((num_beams, 2), np.nan), np.full(num_beams, -1))
+        self.DeclareAbstractInputPort("scan_truth", AbstractValue.Make(empty))
+        # Which colour each drawn beam showed at the last publish (-1: none), so a publish
+        # only moves the spheres that show something or must be parked.
+        self._drawn = self.DeclareAbstractState(
+            AbstractValue.Make(np.full(len(self._beams), -1, np.int64))
+        )
+        # At one instant publishes run before updates: publish, then remember what was drawn.
+        self.DeclarePeriodicPublishEvent(period, offset, self._publish)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._remember)
+        for kind, rgba in self._KINDS:
+            for i in self._beams:
+                meshcat.SetObject(f"{path}/{kind}/{i}", Sphere(0.03), rgba)
+                meshcat.SetTransform(f"{path}/{kind}/{i}", _PARKED)
+
+    _KINDS = (("static", STATIC_RGBA), ("pedestrian", PEDESTRIAN_RGBA))
+
+    def _classes(self, truth: ScanTruth) -> np.ndarray:
+        labels = truth.labels[self._beams]
+        return np.where(labels < 0, -1, np.where(labels == ScanTruth.STATIC, 0, 1))
+
+    def _publish(self, context: Context) -> EventStatus:
+        truth: ScanTruth = self.get_input_port(0).Eval(context)
+        before = context.get_abstract_state(int(self._drawn)).get_value()
+        now = self._classes(truth)
+        t = context.get_time()
+        for k, i in enumerate(self._beams):
+            for c, (kind, _) in enumerate(self._KINDS):
+                obj = f"{self._path}/{kind}/{i}"
+                if now[k] == c:
+                    X = RigidTransform([truth.p_W[i, 0], truth.p_W[i, 1], self._height])
+                    if before[k] != c:
+                        # Appearing: hold it parked until the previous frame, so a replay
+                        # does not interpolate it up from below the floor.
+                        self._meshcat.SetTransform(obj, _PARKED, max(t - self._period, 0.0))
+                    self._meshcat.SetTransform(obj, X, t)
+                elif before[k] == c:
+                    self._meshcat.SetTransform(obj, _PARKED, t)
+        return EventStatus.Succeeded()
+
+    def _remember(self, context: Context, state) -> None:
+        truth: ScanTruth = self.get_input_port(0).Eval(context)
+        state.get_mutable_abstract_state(int(self._drawn)).set_value(self._classes(truth))
 
 
 def add_world_visualization(
-    builder: DiagramBuilder, world: World, meshcat: Meshcat, *, publish_period: float = 1 / 30
+    builder: DiagramBuilder,
+    world,
+    meshcat: Meshcat,
+    *,
+    lidar=None,
+    scan_stride: int = 5,
+    publish_period: float = 1.0 / RECORDING_FPS,
 ) -> MeshcatVisualizer:
-    """Draw the plant's illustration geometry (robot, people, obstacles) in ``meshcat``."""
+    """Draw the world's illustration geometry, and the lidar's scan points if given.
+
+    Args:
+        builder: the diagram builder.
+        world: a :class:`drake_nav.world.World`.
+        meshcat: where to draw.
+        lidar: a :class:`drake_nav.systems.lidar.Lidar2D` whose ``scan_truth`` to draw.
+        scan_stride: draw every scan_stride-th beam.
+        publish_period: s, the geometry's publish period.
+    """
     params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=publish_period)
-    return MeshcatVisualizer.AddToBuilder(builder, world.scene_graph, meshcat, params)
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, world.scene_graph, meshcat, params)
+    if lidar is not None:
+        lidar_params = world.scenario.params.lidar
+        points = builder.AddNamedSystem(
+            "scan_points_visualizer",
+            ScanPointsVisualizer(
+                meshcat,
+                lidar_params.num_beams,
+                lidar_params.period,
+                stride=scan_stride,
+                height=lidar_params.mount_height,
+            ),
+        )
+        builder.Connect(lidar.GetOutputPort("scan_truth"), points.GetInputPort("scan_truth"))
+    return visualizer
+
+
+def start_recording(meshcat: Meshcat, fps: float = RECORDING_FPS) -> None:
+    """Start recording every transform and property set with a time into an animation."""
+    meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=True)
+
+
+def save_recording(meshcat: Meshcat, path: "str | Path") -> Path:
+    """Stop recording, publish the animation and write a self-contained HTML replay.
+
+    The file is written atomically (to a temporary name, then renamed).
+    """
+    path = Path(path)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    html = meshcat.StaticHtml()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(html, encoding="utf-8")
+    os.replace(tmp, path)
+    return path

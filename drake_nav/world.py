@@ -55,9 +55,10 @@ from pydrake.trajectories import PiecewisePolynomial
 from drake_nav.pedestrians import Route, pedestrian_route
 from drake_nav.resources import models_dir
 from drake_nav.scenario import Scenario
+from drake_nav.systems.lidar import Lidar2D
 from drake_nav.systems.truth import RobotTruth
 
-__all__ = ["PEDESTRIAN_HEIGHT", "WALL_THICKNESS", "World", "build_world"]
+__all__ = ["PEDESTRIAN_HEIGHT", "WALL_THICKNESS", "World", "add_lidar", "build_world"]
 
 WALL_THICKNESS = 0.1  # m
 WALL_HEIGHT = 1.0  # m
@@ -343,3 +344,30 @@ def build_world(
         robot_truth=truth.GetOutputPort("robot_state"),
         pedestrian_truth=ped_truth,
     )
+
+
+def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2D:
+    """Add a Lidar2D on the robot's lidar frame, casting at the world's obstacles and people.
+
+    Uses the scenario's ``params.lidar``; the robot's own geometry and the floor are not
+    targets. Returns the system (outputs ``scan`` and ``scan_truth``).
+    """
+    plant = world.plant
+    frame = world.lidar_frame
+    targets = {gid: 0 for gid in world.static_geometry_ids}
+    targets.update({gid: k + 1 for k, gid in enumerate(world.pedestrian_geometry_ids)})
+    lidar = builder.AddNamedSystem(
+        "lidar",
+        Lidar2D(
+            world.scene_graph.model_inspector(),
+            plant.GetBodyFrameIdOrThrow(frame.body().index()),
+            frame.GetFixedPoseInBodyFrame(),
+            targets,
+            world.scenario.params.lidar,
+            seed,
+        ),
+    )
+    builder.Connect(
+        world.scene_graph.get_query_output_port(), lidar.GetInputPort("geometry_query")
+    )
+    return lidar
