@@ -34,11 +34,15 @@ def main() -> None:
     parser.add_argument("--people", type=int, default=5)
     parser.add_argument("--duration", type=float, default=20.0, help="simulated s")
     args = parser.parse_args()
-    print(f"{'pedestrians':>11} {'sim s':>7} {'wall s':>7} {'RTF':>6}")
+    print(f"{'pedestrians':>11} {'lidar':>6} {'sim s':>7} {'wall s':>7} {'RTF':>6}")
     for people in sorted({0, args.people}):
         scenario = scenario_from_string(crowd_scenario(people), "crowd")
-        r = drive_open_loop(scenario, 0.4, 0.1, args.duration)
-        print(f"{people:>11} {r.sim_time_s:7.1f} {r.wall_time_s:7.2f} {r.real_time_factor:6.1f}")
+        for lidar in (False, True):
+            r = drive_open_loop(scenario, 0.4, 0.1, args.duration, lidar=lidar)
+            print(
+                f"{people:>11} {'on' if lidar else 'off':>6} {r.sim_time_s:7.1f} "
+                f"{r.wall_time_s:7.2f} {r.real_time_factor:6.1f}"
+            )
     print("time step 2e-3 s (SAP); RTF = simulated / wall time, > 1 is faster than real time")
 
 

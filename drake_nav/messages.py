@@ -139,6 +139,8 @@ class Clusters:
         counts: (K,) int, points in the cluster (>= 1).
         centers: (K, 2) m, fitted centre of the person (circle fit of the visible arc).
         center_covs: (K, 2, 2) m^2, covariance of each fitted centre (symmetric, PSD).
+        radii: (K,) m, each arc's own estimate of the person's radius (NaN: too short to tell).
+        radius_vars: (K,) m^2, its variance (inf: too short to tell).
         t: s, time of the scan.
     """
 
@@ -147,6 +149,8 @@ class Clusters:
     counts: np.ndarray
     centers: np.ndarray
     center_covs: np.ndarray
+    radii: np.ndarray | None = None
+    radius_vars: np.ndarray | None = None
     t: float = 0.0
 
     def __post_init__(self) -> None:
@@ -158,6 +162,13 @@ class Clusters:
             "centers": _array("centers", c, self.centers, float, (-1, 2), True),
             "center_covs": _array("center_covs", c, self.center_covs, float, (-1, 2, 2), True),
         }
+        n = len(arrays["counts"])
+        radii = np.full(n, np.nan) if self.radii is None else self.radii
+        radius_vars = np.full(n, np.inf) if self.radius_vars is None else self.radius_vars
+        arrays["radii"] = _array("radii", c, radii, float, (-1,), False)
+        arrays["radius_vars"] = _array("radius_vars", c, radius_vars, float, (-1,), False)
+        if np.any(arrays["radius_vars"] <= 0) or np.any(np.isnan(arrays["radius_vars"])):
+            raise MessageError(f"{c}.radius_vars: must be > 0 (inf: unknown)")
         _same_length(c, **arrays)
         if np.any(arrays["counts"] < 1) or np.any(arrays["extents"] < 0):
             raise MessageError(f"{c}: counts must be >= 1 and extents >= 0")
@@ -177,7 +188,7 @@ class Clusters:
             np.zeros(0, int),
             np.zeros((0, 2)),
             np.zeros((0, 2, 2)),
-            t,
+            t=t,
         )
 
 
@@ -262,6 +273,7 @@ class Tracks:
         misses: (K,) int, consecutive scans without one.
         moving: (K,) bool, the speed estimate is significant.
         confirmed: (K,) bool, enough hits to be trusted.
+        radii: (K,) m, each person's estimated radius.
         t: s, time of the estimate.
     """
 
@@ -273,10 +285,13 @@ class Tracks:
     misses: np.ndarray
     moving: np.ndarray
     confirmed: np.ndarray
+    radii: np.ndarray | None = None
     t: float = 0.0
 
     def __post_init__(self) -> None:
         c = "Tracks"
+        if self.radii is None:
+            object.__setattr__(self, "radii", np.full(len(np.atleast_1d(self.ids)), 0.3))
         arrays = {
             "ids": _array("ids", c, self.ids, np.int64, (-1,), True),
             "means": _array("means", c, self.means, float, (-1, 4), True),
@@ -286,6 +301,7 @@ class Tracks:
             "misses": _array("misses", c, self.misses, np.int64, (-1,), True),
             "moving": _array("moving", c, self.moving, bool, (-1,), True),
             "confirmed": _array("confirmed", c, self.confirmed, bool, (-1,), True),
+            "radii": _array("radii", c, self.radii, float, (-1,), True),
         }
         _same_length(c, **arrays)
         if len(np.unique(arrays["ids"])) != len(arrays["ids"]):
@@ -312,7 +328,7 @@ class Tracks:
             z.astype(int),
             z.astype(bool),
             z.astype(bool),
-            t,
+            t=t,
         )
 
 

@@ -16,9 +16,11 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Ve
 
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.scenario import Scenario
+from drake_nav.stack import add_perception
 from drake_nav.systems.diff_drive import DiffDriveController
 from drake_nav.systems.lidar import Lidar2D
 from drake_nav.systems.odometry import Odometry
+from drake_nav.systems.perception import KalmanTracker, LidarClusterer
 from drake_nav.world import World, add_lidar, build_world
 
 __all__ = ["OpenLoopResult", "build_open_loop_diagram", "drive_open_loop"]
@@ -77,6 +79,8 @@ class OpenLoopDiagram:
     command_log: VectorLogSink
     odometry_log: VectorLogSink
     lidar: Lidar2D | None
+    clusterer: LidarClusterer | None = None
+    tracker: KalmanTracker | None = None
 
 
 def build_open_loop_diagram(
@@ -87,6 +91,7 @@ def build_open_loop_diagram(
     seed: int = 0,
     limit_acceleration: bool = True,
     lidar: bool = True,
+    perception: bool = False,
     meshcat=None,
 ) -> OpenLoopDiagram:
     """World + DiffDriveController fed a constant ``[v, w]`` + Odometry (+ Lidar2D) + loggers."""
@@ -129,7 +134,10 @@ def build_open_loop_diagram(
     command_log.set_name("applied_command_log")
     odo_log = LogVectorOutput(odometry.GetOutputPort("robot_pose"), builder, period)
     odo_log.set_name("odometry_log")
-    lidar_system = add_lidar(builder, world, seed=seed) if lidar else None
+    lidar_system = add_lidar(builder, world, seed=seed) if lidar or perception else None
+    clusterer = tracker = None
+    if perception:
+        clusterer, tracker = add_perception(builder, world, lidar_system, odometry)
     if meshcat is not None:
         from drake_nav.visualization import add_world_visualization
 
@@ -146,6 +154,8 @@ def build_open_loop_diagram(
         command_log,
         odo_log,
         lidar_system,
+        clusterer,
+        tracker,
     )
 
 

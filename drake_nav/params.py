@@ -115,14 +115,24 @@ class OdometryParams(_Validated):
 class ClustererParams(_Validated):
     """DBSCAN clustering of the scan and the static occupancy map (paper Sec. III-A)."""
 
-    eps: float = num(0.25, gt=0.0)  # m, DBSCAN neighbourhood radius
+    eps: float = num(0.2, gt=0.0)  # m, DBSCAN neighbourhood radius
     min_samples: int = num(3, ge=1)  # points in a neighbourhood for a core point
     max_person_extent: float = num(0.8, gt=0.0)  # m, larger clusters are never people
-    cluster_range: float = num(6.0, gt=0.0)  # m, returns farther than this are static only
+    cluster_range: float = num(10.0, gt=0.0)  # m, returns farther than this are static only
+    track_gate: float = num(0.6, gt=0.0)  # m, returns this near a moving track are dynamic
+    claim_margin: float = num(0.15, ge=0.0)  # m, returns within person_radius + this of a
+    # recent track's predicted centre stay that track's, even on mapped cells
+    settle_time: float = num(1.0, ge=0.0)  # s a person-sized track stands still before mapping
+    person_radius: float = num(0.3, gt=0.0)  # m, prior on a person's radius (circle fit)
+    person_radius_std: float = num(0.05, gt=0.0)  # m, its standard deviation
+    center_floor_std: float = num(0.005, ge=0.0)  # m, floor on a fitted centre's std per axis
     map_resolution: float = num(0.05, gt=0.0)  # m, occupancy grid cell size
+    map_margin: float = num(1.0, ge=0.0)  # m, the grid covers the world bounds plus this
+    clear_range: float = num(10.0, gt=0.0)  # m, free space is cleared this far along a beam
     log_odds_hit: float = num(0.85, gt=0.0)  # log-odds added to a cell hit by a static return
     log_odds_miss: float = num(0.4, gt=0.0)  # log-odds removed from a cell a beam passes
-    log_odds_occupied: float = num(0.5, gt=0.0)  # threshold above which a cell is occupied
+    log_odds_occupied: float = num(0.5, gt=0.0)  # above this a cell is occupied (the planner)
+    log_odds_explained: float = num(2.0, gt=0.0)  # above this a cell explains a return as static
     log_odds_max: float = num(3.5, gt=0.0)  # log-odds clamp (keeps the map able to clear)
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
@@ -132,20 +142,30 @@ class ClustererParams(_Validated):
                 self.log_odds_occupied,
                 f"must be < log_odds_max = {self.log_odds_max:g}",
             )
+        if self.log_odds_explained > self.log_odds_max:
+            yield (
+                "log_odds_explained",
+                self.log_odds_explained,
+                f"must be <= log_odds_max = {self.log_odds_max:g}",
+            )
 
 
 @dc.dataclass
 class TrackerParams(_Validated):
     """Constant-velocity Kalman tracker of people, state [px, py, vx, vy]."""
 
-    accel_noise_std: float = num(1.0, gt=0.0)  # m/s^2, white-acceleration process noise
-    measurement_noise_std: float = num(0.05, gt=0.0)  # m, floor on the centre-fit noise
+    accel_noise_std: float = num(0.6, gt=0.0)  # m/s^2, white-acceleration process noise
     initial_velocity_std: float = num(1.0, gt=0.0)  # m/s, prior on a new track's velocity
-    gate_chi2: float = num(9.21, gt=0.0)  # Mahalanobis d^2 gate (99% for 2 dof)
+    gate_chi2: float = num(13.8, gt=0.0)  # Mahalanobis d^2 gate (99.9% for 2 dof)
+    maneuver_chi2: float = num(5.99, gt=0.0)  # innovation d^2 above this: a maneuver (95%)
+    maneuver_scale: float = num(8.0, ge=1.0)  # acceleration noise x this for a maneuver step
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
-    moving_speed: float = num(0.2, gt=0.0)  # m/s, speed a track must show to be `moving`
-    person_radius: float = num(0.3, gt=0.0)  # m, radius fitted to a person's arc
+    tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted
+    moving_speed: float = num(0.25, gt=0.0)  # m/s, speed a track must show to be `moving`
+    moving_chi2: float = num(9.21, gt=0.0)  # v^T P_v^-1 v above this: the speed is significant
+    max_tracks: int = num(32, ge=1)  # cap on simultaneous tracks (oldest tentative dropped)
+    radius_floor_std: float = num(0.01, gt=0.0)  # m, floor on a track's radius uncertainty
 
 
 @dc.dataclass

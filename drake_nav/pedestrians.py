@@ -18,14 +18,20 @@ HOLD_AFTER_ARRIVAL = 1.0e4
 
 @dc.dataclass(frozen=True)
 class Route:
-    """A person's timed route: at ``times[k]`` the person is at ``points[k]``, linear between.
+    """A person's timed route: at ``times[k]`` the person's path point is ``points[k]``.
+
+    The person walks the polyline linearly in time, plus a lateral gait sway (see
+    :func:`pedestrian_route`).
 
     Attributes:
         times: (K,) s, strictly increasing, starting at 0.
-        points: (K, 2) m.
+        points: (K, 2) m, the polyline (waypoints) at those times.
         speed: m/s, the (jittered) walking speed.
         start_time: s, the (jittered) time the person starts walking.
         arrival_time: s, when the person reaches the last waypoint.
+        sway: m, amplitude of the lateral sway.
+        sway_frequency: Hz.
+        sway_phase: rad.
     """
 
     times: np.ndarray
@@ -33,15 +39,55 @@ class Route:
     speed: float
     start_time: float
     arrival_time: float
+    sway: float = 0.0
+    sway_frequency: float = 0.9
+    sway_phase: float = 0.0
 
-    def position(self, t: float) -> np.ndarray:
-        """Position (m) at time t."""
-        return np.array([np.interp(t, self.times, self.points[:, i]) for i in range(2)])
+    def path_position(self, t: np.ndarray | float) -> np.ndarray:
+        """Position (m) on the polyline at time(s) t, without sway: (2,) or (N, 2)."""
+        t = np.asarray(t, float)
+        out = np.stack([np.interp(t, self.times, self.points[:, i]) for i in range(2)], -1)
+        return out
+
+    def position(self, t: np.ndarray | float) -> np.ndarray:
+        """Position (m) at time(s) t, sway included: (2,) or (N, 2)."""
+        t = np.asarray(t, float)
+        base = self.path_position(t)
+        if self.sway <= 0 or len(self.points) < 2:
+            return base
+        tt = np.atleast_1d(t)
+        seg = np.clip(np.searchsorted(self.times, tt, side="right") - 1, 0, len(self.times) - 2)
+        d = self.points[seg + 1] - self.points[seg]
+        length = np.linalg.norm(d, axis=1)
+        moving = length > 1e-9
+        normal = np.where(moving[:, None], np.column_stack([-d[:, 1], d[:, 0]]), 0.0)
+        normal /= np.where(moving, length, 1.0)[:, None]
+        # Fade in and out over SWAY_FADE metres of each leg: no jump at starts and corners.
+        along = (tt - self.times[seg]) * self.speed
+        fade = np.clip(np.minimum(along, length - along) / SWAY_FADE, 0.0, 1.0) * moving
+        walking = (tt >= self.start_time) & (tt <= self.arrival_time)
+        phase = 2 * np.pi * self.sway_frequency * (tt - self.start_time) + self.sway_phase
+        offset = self.sway * np.sin(phase) * fade * walking
+        out = np.atleast_2d(base) + offset[:, None] * normal
+        return out.reshape(base.shape)
+
+    def sampled(self, rate_hz: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+        """Knot times (s) and positions (m, (N, 2)) for a trajectory source: the route's knots
+        plus samples at ``rate_hz`` while walking (when there is sway)."""
+        if self.sway <= 0:
+            return self.times, self.points
+        walk = np.arange(self.start_time, self.arrival_time, 1.0 / rate_hz)
+        times = np.unique(np.concatenate([self.times, walk]))
+        return times, self.position(times)
 
     @property
     def length(self) -> float:
-        """Walked distance (m)."""
+        """Walked distance (m) along the polyline."""
         return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
+
+
+#: Distance (m) over which the sway fades in after a waypoint and out before the next.
+SWAY_FADE = 0.5
 
 
 def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
@@ -50,11 +96,14 @@ def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
     speed = spec.speed + U(-speed_jitter, +speed_jitter);
     start_time = spec.start_time + U(0, start_time_jitter).
     The person stands at the first waypoint until start_time, walks the waypoints in order at
-    constant speed, then stands at the last one.
+    constant speed along the polyline, then stands at the last one. While walking the body
+    sways sideways like a walking person's: ``sway * sin(2 pi sway_frequency t + phase)``
+    across the direction of walking (phase drawn from the seed), faded out near waypoints.
     """
     rng = rng_for(seed, "pedestrian", index)
     speed = spec.speed + rng.uniform(-spec.speed_jitter, spec.speed_jitter)
     start = spec.start_time + rng.uniform(0.0, spec.start_time_jitter)
+    phase = rng.uniform(0.0, 2 * np.pi)
     pts = np.asarray(spec.waypoints, float).reshape(-1, 2)
     # Drop repeated waypoints: a zero-length segment would repeat a knot time.
     keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
@@ -68,4 +117,13 @@ def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
     points += list(pts)
     times.append(arrival + HOLD_AFTER_ARRIVAL)
     points.append(pts[-1])
-    return Route(np.array(times), np.array(points), float(speed), float(start), arrival)
+    return Route(
+        np.array(times),
+        np.array(points),
+        float(speed),
+        float(start),
+        arrival,
+        sway=spec.sway,
+        sway_frequency=spec.sway_frequency,
+        sway_phase=float(phase),
+    )

@@ -28,6 +28,7 @@ import dataclasses as dc
 import math
 from pathlib import Path
 
+import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
@@ -46,6 +47,7 @@ __all__ = [
     "WorldSpec",
     "load_scenario",
     "scenario_from_string",
+    "static_distance",
 ]
 
 #: Largest scenario file accepted (bytes); larger files are refused before parsing.
@@ -111,7 +113,9 @@ class PedestrianSpec:
     """A scripted person who walks its waypoints in order, blind to the robot.
 
     Speed and start time are jittered per seed: speed + U(-speed_jitter, +speed_jitter) and
-    start_time + U(0, start_time_jitter).
+    start_time + U(0, start_time_jitter). While walking the body sways sideways like a
+    walking person's (``sway`` m at ``sway_frequency`` Hz, phase from the seed; 0 turns it
+    off).
     """
 
     waypoints: list[list[float]] = seq(list, min_length=1, item_length=2, required=True)  # m
@@ -120,6 +124,8 @@ class PedestrianSpec:
     radius: float = num(0.3, gt=0.0)  # m, the person's cylinder radius
     speed_jitter: float = num(0.0, ge=0.0)  # m/s, half-width of the uniform speed jitter
     start_time_jitter: float = num(0.0, ge=0.0)  # s, width of the uniform start-time jitter
+    sway: float = num(0.03, ge=0.0)  # m, amplitude of the lateral gait sway while walking
+    sway_frequency: float = num(0.9, gt=0.0)  # Hz, of the sway (half the step frequency)
     behavior: str = "scripted"  # one of BEHAVIORS
 
     def _relations(self):
@@ -172,6 +178,34 @@ def _obstacle_distance(scenario: Scenario, x: float, y: float) -> list[tuple[str
         d = math.hypot(x - cyl.center[0], y - cyl.center[1]) - cyl.radius
         out.append((f"world.cylinders[{i}]", d))
     return out
+
+
+def static_distance(scenario: Scenario, points: np.ndarray) -> np.ndarray:
+    """(N,) signed distance (m) from world points (N, 2) to the nearest static obstacle.
+
+    Negative inside an obstacle (or, with walls, outside the bounds). Boxes and cylinders are
+    treated as their 2D footprints. Evaluation only: navigation never reads the scenario's
+    geometry.
+    """
+    p = np.atleast_2d(np.asarray(points, float))
+    best = np.full(len(p), np.inf)
+    w = scenario.world
+    if w.walls:
+        x0, y0, x1, y1 = w.bounds
+        best = np.minimum(
+            best,
+            np.min(np.column_stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 1] - y0, y1 - p[:, 1]]), 1),
+        )
+    for b in w.boxes:
+        c, s_ = math.cos(b.yaw), math.sin(b.yaw)
+        d = p - np.array(b.center)
+        lx, ly = c * d[:, 0] + s_ * d[:, 1], -s_ * d[:, 0] + c * d[:, 1]
+        qx, qy = np.abs(lx) - b.size[0] / 2, np.abs(ly) - b.size[1] / 2
+        outside = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0))
+        best = np.minimum(best, outside + np.minimum(np.maximum(qx, qy), 0))
+    for cyl in w.cylinders:
+        best = np.minimum(best, np.linalg.norm(p - np.array(cyl.center), axis=1) - cyl.radius)
+    return best
 
 
 def _semantic_checks(s: Scenario):

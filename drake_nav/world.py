@@ -200,7 +200,8 @@ def _add_pedestrian(plant: MultibodyPlant, index: int, radius: float, start: np.
 
 
 def _route_source(route: Route) -> TrajectorySource:
-    traj = PiecewisePolynomial.FirstOrderHold(route.times, route.points.T)
+    times, points = route.sampled()
+    traj = PiecewisePolynomial.FirstOrderHold(times, points.T)
     return TrajectorySource(traj, output_derivative_order=1, zero_derivatives_beyond_limits=True)
 
 

@@ -8,7 +8,7 @@ from drake_nav.scenario import PedestrianSpec
 
 
 def test_route_timing_without_jitter():
-    spec = PedestrianSpec(waypoints=[[0, 0], [3, 0], [3, 4]], speed=1.0, start_time=2.0)
+    spec = PedestrianSpec(waypoints=[[0, 0], [3, 0], [3, 4]], speed=1.0, start_time=2.0, sway=0.0)
     r = pedestrian_route(spec, seed=0, index=0)
     assert r.length == pytest.approx(7.0)
     assert r.arrival_time == pytest.approx(2.0 + 7.0)

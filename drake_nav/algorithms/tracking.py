@@ -1,0 +1,300 @@
+"""Multi-person Kalman tracking, state ``[px, py, vx, vy]`` (paper Sec. III-A). Pure numpy.
+
+Constant-velocity model with white-acceleration process noise, driven by filterpy's
+``predict`` / ``update`` functions on arrays (no ``KalmanFilter`` objects: the state lives in a
+Drake Context, which deep-copies it on every update). One scan is one :func:`tracker_step`:
+
+1. :func:`predict_tracks` — every track to the scan's time (dt from simulated time);
+2. :func:`associate` — gated global nearest neighbour: Mahalanobis d^2 of each cluster centre
+   under each track's innovation covariance (predicted with the maneuver noise, below), solved with
+   ``scipy.optimize.linear_sum_assignment``, pairs beyond the gate rejected;
+3. :func:`update_tracks` — the Kalman update of each associated track; a track whose
+   normalised innovation exceeds ``maneuver_chi2`` (a person starting, stopping or turning)
+   is first re-predicted with ``maneuver_scale`` times the acceleration noise;
+4. unassociated tracks coast (prediction only, covariance growing) and are deleted after
+   ``max_misses`` (``tentative_max_misses`` before confirmation); unassociated clusters start
+   tentative tracks, confirmed after ``confirm_hits``;
+5. :func:`moving_flags` — ``moving`` once the speed estimate is both above ``moving_speed`` and
+   significant (``v^T P_v^-1 v > moving_chi2``), with hysteresis (it stays moving while the
+   speed is above half the threshold).
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from filterpy.common import Q_discrete_white_noise
+from filterpy.kalman import predict, update
+from scipy.optimize import linear_sum_assignment
+
+from drake_nav.params import TrackerParams
+
+__all__ = [
+    "H",
+    "TrackState",
+    "associate",
+    "cv_model",
+    "fuse_radius",
+    "moving_flags",
+    "predict_tracks",
+    "tracker_step",
+    "update_tracks",
+]
+
+#: Measurement matrix: the tracker measures position.
+H = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
+
+
+@dc.dataclass(frozen=True)
+class TrackState:
+    """All tracks at time ``t`` (arrays of length K; small, so cheap to deep-copy)."""
+
+    ids: np.ndarray  # (K,) int
+    x: np.ndarray  # (K, 4) [px, py, vx, vy]
+    P: np.ndarray  # (K, 4, 4)
+    ages: np.ndarray  # (K,) s
+    hits: np.ndarray  # (K,) int
+    misses: np.ndarray  # (K,) int, consecutive
+    moving: np.ndarray  # (K,) bool
+    t: float  # s, time of the estimate
+    next_id: int = 1
+    radius: np.ndarray | None = None  # (K,) m, each person's radius estimate
+    radius_var: np.ndarray | None = None  # (K,) m^2
+
+    def __post_init__(self) -> None:
+        if self.radius is None:
+            object.__setattr__(self, "radius", np.full(len(self.ids), 0.3))
+        if self.radius_var is None:
+            object.__setattr__(self, "radius_var", np.full(len(self.ids), 0.05**2))
+
+    @classmethod
+    def empty(cls, t: float = 0.0) -> "TrackState":
+        z = np.zeros(0)
+        return cls(
+            z.astype(np.int64),
+            np.zeros((0, 4)),
+            np.zeros((0, 4, 4)),
+            z,
+            z.astype(np.int64),
+            z.astype(np.int64),
+            z.astype(bool),
+            float(t),
+        )
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def confirmed(self, params: TrackerParams) -> np.ndarray:
+        return self.hits >= params.confirm_hits
+
+    def select(self, keep: np.ndarray) -> "TrackState":
+        return dc.replace(
+            self,
+            ids=self.ids[keep],
+            x=self.x[keep],
+            P=self.P[keep],
+            ages=self.ages[keep],
+            hits=self.hits[keep],
+            misses=self.misses[keep],
+            moving=self.moving[keep],
+            radius=self.radius[keep],
+            radius_var=self.radius_var[keep],
+        )
+
+
+def cv_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
+    """Transition F and process noise Q of the constant-velocity model over ``dt`` (s)."""
+    F = np.eye(4)
+    F[0, 2] = F[1, 3] = dt
+    Q = Q_discrete_white_noise(dim=2, dt=dt, var=accel_std**2, block_size=2, order_by_dim=False)
+    return F, Q
+
+
+def predict_tracks(state: TrackState, t: float, params: TrackerParams) -> TrackState:
+    """Every track predicted to time ``t`` (no change when dt <= 0)."""
+    dt = float(t) - state.t
+    if dt <= 0 or len(state) == 0:
+        return dc.replace(state, t=max(state.t, float(t)))
+    F, Q = cv_model(dt, params.accel_noise_std)
+    x = np.empty_like(state.x)
+    P = np.empty_like(state.P)
+    for k in range(len(state)):
+        x[k], P[k] = predict(state.x[k], state.P[k], F, Q)
+    return dc.replace(state, x=x, P=P, ages=state.ages + dt, t=float(t))
+
+
+def associate(
+    state: TrackState,
+    z: np.ndarray,
+    R: np.ndarray,
+    gate_chi2: float,
+    P_gate: np.ndarray | None = None,
+) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray]:
+    """Gated assignment of measurements z (C, 2) with covariances R (C, 2, 2) to tracks.
+
+    ``P_gate`` (T, 4, 4), if given, replaces the tracks' covariances in the gate (the
+    maneuver-inflated prediction, so that a person who starts walking is not lost).
+    Returns the (track, measurement) pairs and the indices of the unassigned tracks and
+    measurements.
+    """
+    n_t, n_z = len(state), len(z)
+    if n_t == 0 or n_z == 0:
+        return [], np.arange(n_t), np.arange(n_z)
+    P = state.P if P_gate is None else P_gate
+    S = P[:, None, :2, :2] + R[None, :, :, :]  # (T, C, 2, 2)
+    nu = z[None, :, :] - state.x[:, None, :2]  # (T, C, 2)
+    d2 = np.einsum("tci,tcij,tcj->tc", nu, np.linalg.inv(S), nu)
+    big = 1e9
+    cost = np.where(d2 <= gate_chi2, d2, big)
+    rows, cols = linear_sum_assignment(cost)
+    pairs = [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < big]
+    used_t = {p[0] for p in pairs}
+    used_z = {p[1] for p in pairs}
+    return (
+        pairs,
+        np.array([k for k in range(n_t) if k not in used_t], np.int64),
+        np.array([j for j in range(n_z) if j not in used_z], np.int64),
+    )
+
+
+def update_tracks(
+    state: TrackState,
+    pairs: list[tuple[int, int]],
+    z: np.ndarray,
+    R: np.ndarray,
+    maneuver: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    maneuver_chi2: float = np.inf,
+) -> TrackState:
+    """Kalman update of each associated track; hits + 1 and misses reset for them.
+
+    ``maneuver`` = (prior x, prior P, extra Q) lets a track whose normalised innovation
+    ``d^2`` exceeds ``maneuver_chi2`` be re-predicted from its prior with the extra process
+    noise before the update (a person starting, stopping or turning: the constant-velocity
+    model's white acceleration is too small for that one step).
+    """
+    x, P = state.x.copy(), state.P.copy()
+    hits, misses = state.hits.copy(), state.misses.copy()
+    for k, j in pairs:
+        if maneuver is not None:
+            nu = z[j] - x[k, :2]
+            S = P[k, :2, :2] + R[j]
+            if nu @ np.linalg.solve(S, nu) > maneuver_chi2:
+                x0, P0, F, Q_extra = maneuver[0][k], maneuver[1][k], maneuver[2], maneuver[3]
+                x[k], P[k] = predict(x0, P0, F, Q_extra)
+        xk, Pk = update(x[k], P[k], z[j], R[j], H)
+        x[k], P[k] = xk, 0.5 * (Pk + Pk.T)
+        hits[k] += 1
+        misses[k] = 0
+    return dc.replace(state, x=x, P=P, hits=hits, misses=misses)
+
+
+def moving_flags(state: TrackState, params: TrackerParams) -> np.ndarray:
+    """(K,) bool: the speed is above moving_speed and significant; hysteresis to half."""
+    if len(state) == 0:
+        return np.zeros(0, bool)
+    v = state.x[:, 2:]
+    speed = np.linalg.norm(v, axis=1)
+    Pv = state.P[:, 2:, 2:]
+    significance = np.einsum("ki,kij,kj->k", v, np.linalg.inv(Pv), v)
+    start = (speed > params.moving_speed) & (significance > params.moving_chi2)
+    keep = state.moving & (speed > 0.5 * params.moving_speed)
+    return start | keep
+
+
+def fuse_radius(
+    mean: np.ndarray, var: np.ndarray, meas: np.ndarray, meas_var: np.ndarray, floor_var: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fuse per-scan radius measurements into constant-radius estimates (scalar Kalman).
+
+    Measurements with infinite variance (arcs too short to tell) change nothing; the variance
+    never drops below ``floor_var`` (people are not exact cylinders).
+    """
+    ok = np.isfinite(meas) & np.isfinite(meas_var)
+    gain = np.where(ok, var / (var + np.where(ok, meas_var, 1.0)), 0.0)
+    new_mean = mean + gain * (np.where(ok, meas, mean) - mean)
+    new_var = np.maximum((1.0 - gain) * var, floor_var)
+    return new_mean, new_var
+
+
+def tracker_step(
+    state: TrackState,
+    t: float,
+    z: np.ndarray,
+    R: np.ndarray,
+    params: TrackerParams,
+    radii: np.ndarray | None = None,
+    radius_vars: np.ndarray | None = None,
+    radius_prior: tuple[float, float] = (0.3, 0.05),
+) -> TrackState:
+    """One scan: predict to ``t``, associate and update, coast, spawn, prune, flag moving.
+
+    Args:
+        state: tracks at the previous scan.
+        t: s, the scan's time.
+        z: (C, 2) m, measured person centres (may be empty).
+        R: (C, 2, 2) m^2, their covariances.
+        params: the tracker's parameters.
+        radii, radius_vars: (C,) each arc's own radius estimate (m, m^2; inf: unknown).
+        radius_prior: (m, m) population mean and standard deviation of a person's radius.
+    """
+    z = np.asarray(z, float).reshape(-1, 2)
+    R = np.asarray(R, float).reshape(-1, 2, 2)
+    n_z = len(z)
+    radii = np.full(n_z, np.nan) if radii is None else np.asarray(radii, float)
+    radius_vars = np.full(n_z, np.inf) if radius_vars is None else np.asarray(radius_vars, float)
+    good = np.all(np.isfinite(z), axis=1) & np.all(np.isfinite(R), axis=(1, 2))
+    z, R, radii, radius_vars = z[good], R[good], radii[good], radius_vars[good]
+    prior = state
+    state = predict_tracks(state, t, params)
+    maneuver, P_gate = None, None
+    dt = state.t - prior.t
+    if dt > 0 and len(prior):
+        F, Q = cv_model(dt, params.accel_noise_std * params.maneuver_scale)
+        maneuver = (prior.x, prior.P, F, Q)
+        P_gate = np.array([F @ P @ F.T + Q for P in prior.P])
+    pairs, lost, new = associate(state, z, R, params.gate_chi2, P_gate)
+    state = update_tracks(state, pairs, z, R, maneuver, params.maneuver_chi2)
+    if pairs:
+        rows = np.array([p[0] for p in pairs])
+        cols = np.array([p[1] for p in pairs])
+        r_mean, r_var = state.radius.copy(), state.radius_var.copy()
+        r_mean[rows], r_var[rows] = fuse_radius(
+            r_mean[rows], r_var[rows], radii[cols], radius_vars[cols], params.radius_floor_std**2
+        )
+        state = dc.replace(state, radius=r_mean, radius_var=r_var)
+    misses = state.misses.copy()
+    misses[lost] += 1
+    state = dc.replace(state, misses=misses)
+    if len(new):
+        v0 = params.initial_velocity_std**2
+        P0 = np.zeros((len(new), 4, 4))
+        P0[:, :2, :2] = R[new]
+        P0[:, 2, 2] = P0[:, 3, 3] = v0
+        n = len(new)
+        r0, v0r = fuse_radius(
+            np.full(n, radius_prior[0]),
+            np.full(n, radius_prior[1] ** 2),
+            radii[new],
+            radius_vars[new],
+            params.radius_floor_std**2,
+        )
+        state = TrackState(
+            ids=np.concatenate([state.ids, state.next_id + np.arange(n)]),
+            x=np.vstack([state.x, np.column_stack([z[new], np.zeros((n, 2))])]),
+            P=np.concatenate([state.P, P0]),
+            ages=np.concatenate([state.ages, np.zeros(n)]),
+            hits=np.concatenate([state.hits, np.ones(n, np.int64)]),
+            misses=np.concatenate([state.misses, np.zeros(n, np.int64)]),
+            moving=np.concatenate([state.moving, np.zeros(n, bool)]),
+            t=state.t,
+            next_id=state.next_id + n,
+            radius=np.concatenate([state.radius, r0]),
+            radius_var=np.concatenate([state.radius_var, v0r]),
+        )
+    confirmed = state.confirmed(params)
+    limit = np.where(confirmed, params.max_misses, params.tentative_max_misses)
+    state = state.select(state.misses <= limit)
+    if len(state) > params.max_tracks:
+        # Keep confirmed tracks first, then the most hit.
+        order = np.lexsort((-state.hits, ~state.confirmed(params)))
+        state = state.select(np.sort(order[: params.max_tracks]))
+    return dc.replace(state, moving=moving_flags(state, params))

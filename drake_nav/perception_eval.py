@@ -1,0 +1,210 @@
+"""Perception accuracy against ground truth: run a scenario open loop, score every scan.
+
+``record_perception`` drives the robot with a constant command and snapshots, after each scan,
+the truth (beam labels, pedestrian states), the clusterer's beam classes and map, and the
+tracker's tracks. ``score_perception`` turns that into the figures of the perception issue:
+pedestrian-beam recall while people move, static-beam precision, ghost cells in the map, track
+position and velocity RMSE and the Mahalanobis coverage of the 68% and 95% ellipses.
+"""
+
+import dataclasses as dc
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from drake_nav.messages import StaticMap, Tracks
+from drake_nav.open_loop import build_open_loop_diagram
+from drake_nav.scenario import Scenario
+
+__all__ = ["PerceptionRecord", "PerceptionScore", "record_perception", "score_perception"]
+
+
+@dc.dataclass
+class PerceptionRecord:
+    """Per-scan snapshots (lists of length S, one entry per scan)."""
+
+    times: np.ndarray  # (S,) s
+    labels: list[np.ndarray]  # truth labels per beam
+    classes: list[np.ndarray]  # clusterer classes per beam
+    tracks: list[Tracks]
+    pedestrians: np.ndarray  # (S, P, 4) true [x, y, vx, vy]
+    robot: np.ndarray  # (S, 5) true [x, y, yaw, v, w]
+    maps: list[StaticMap]  # the static map after each scan (every map_every-th, else None)
+    radii: np.ndarray  # (P,) pedestrian radii
+    perception_ms: np.ndarray  # (S,) wall time of clusterer + tracker updates, ms
+    clustered: np.ndarray  # (S,) points DBSCAN saw
+
+
+def record_perception(
+    scenario: Scenario,
+    duration: float,
+    *,
+    v: float = 0.0,
+    w: float = 0.0,
+    seed: int = 0,
+    map_every: int = 1,
+) -> PerceptionRecord:
+    """Simulate with perception on and snapshot every scan (after the tracker's update)."""
+    built = build_open_loop_diagram(scenario, v, w, seed=seed, perception=True)
+    sim = Simulator(built.diagram)
+    sim.Initialize()
+    root = sim.get_context()
+    lidar_ctx = built.lidar.GetMyContextFromRoot(root)
+    cl_ctx = built.clusterer.GetMyContextFromRoot(root)
+    tr_ctx = built.tracker.GetMyContextFromRoot(root)
+    ped_port = built.world.pedestrian_truth
+    robot_port = built.world.robot_truth
+    period = scenario.params.lidar.period
+    rec = dict(times=[], labels=[], classes=[], tracks=[], peds=[], robot=[], maps=[], ms=[])
+    n = int(np.floor(duration / period))
+    for k in range(n + 1):
+        t_scan = k * period
+        sim.AdvanceTo(t_scan + 0.5e-3)  # just after the lidar, before the clusterer
+        start = time.perf_counter()
+        sim.AdvanceTo(t_scan + 2.5e-3)  # just after the tracker
+        rec["ms"].append((time.perf_counter() - start) * 1e3)
+        truth = built.lidar.GetOutputPort("scan_truth").Eval(lidar_ctx)
+        rec["times"].append(truth.t)
+        rec["labels"].append(truth.labels.copy())
+        rec["classes"].append(built.clusterer.GetOutputPort("beam_classes").Eval(cl_ctx).copy())
+        rec["tracks"].append(built.tracker.GetOutputPort("tracks").Eval(tr_ctx))
+        rec["maps"].append(
+            built.clusterer.GetOutputPort("static_map").Eval(cl_ctx)
+            if k % map_every == 0
+            else None
+        )
+        peds = ped_port.Eval(ped_port.get_system().GetMyContextFromRoot(root))
+        rec["peds"].append(np.asarray(peds).reshape(-1, 4))
+        rec["robot"].append(robot_port.Eval(robot_port.get_system().GetMyContextFromRoot(root)))
+    return PerceptionRecord(
+        times=np.array(rec["times"]),
+        labels=rec["labels"],
+        classes=rec["classes"],
+        tracks=rec["tracks"],
+        pedestrians=np.array(rec["peds"]).reshape(len(rec["times"]), -1, 4),
+        robot=np.array(rec["robot"]),
+        maps=rec["maps"],
+        radii=np.array([p.radius for p in scenario.pedestrians]),
+        perception_ms=np.array(rec["ms"]),
+        clustered=np.zeros(len(rec["times"])),
+    )
+
+
+@dc.dataclass
+class PerceptionScore:
+    """Accuracy figures over the scans after ``t_from``."""
+
+    pedestrian_recall: float  # beams on moving people classified dynamic / all such beams
+    static_precision: float  # beams classified static that are static / all classified static
+    all_static_precision: float  # the same if every beam were called static (a baseline)
+    ghost_cells: int  # largest number of ghost cells in any map snapshot
+    position_rmse: float  # m, confirmed tracks vs the nearest true person
+    velocity_rmse: float  # m/s
+    coverage_68: float  # fraction of track-scans with position d^2 <= 2.30
+    coverage_95: float  # fraction with d^2 <= 5.99
+    track_scans: int  # confirmed track-scans matched to a person
+    ids_per_person: list[int]  # distinct confirmed track ids matched to each person
+    false_moving_scans: int  # scans with a confirmed moving track matched to no person
+
+
+def score_perception(
+    rec: PerceptionRecord,
+    *,
+    t_from: float = 1.0,
+    moving_speed: float = 0.1,
+    match_radius: float = 0.5,
+    ghost_age: float = 2.0,
+    static_geometry_distance=None,
+    min_gap: float = 0.3,
+) -> PerceptionScore:
+    """Score a record against its ground truth.
+
+    Args:
+        rec: from :func:`record_perception`.
+        t_from: s, scans before this are ignored (start-up).
+        moving_speed: m/s, a person faster than this counts as moving (for the recall).
+        match_radius: m, a confirmed track within this of a person is that person's.
+        ghost_age: s; a ghost is an occupied map cell in free space (farther than 0.1 m from
+            the static geometry) that no person has covered in the last ghost_age seconds.
+        static_geometry_distance: callable (N, 2) -> (N,) distance to the true static
+            geometry (needed for ghosts; ghosts are not counted without it).
+        min_gap: m; track-scans of a person closer than this (surface to surface) to the
+            robot are left out: open loop, a blind scripted person may walk through the robot,
+            which in an episode is a collision, not a perception case.
+    """
+    use = rec.times >= t_from
+    moving_beams = dyn_hits = 0
+    called_static = static_right = 0
+    all_beams = all_static = 0
+    for k in np.flatnonzero(use):
+        labels, classes = rec.labels[k], rec.classes[k]
+        speeds = np.linalg.norm(rec.pedestrians[k, :, 2:], axis=1)
+        on_moving = np.zeros(len(labels), bool)
+        for p in np.flatnonzero(speeds > moving_speed):
+            on_moving |= labels == p + 1
+        moving_beams += int(on_moving.sum())
+        dyn_hits += int((classes[on_moving] == 1).sum())
+        st = classes == 0
+        called_static += int(st.sum())
+        static_right += int((labels[st] == 0).sum())
+        ret = labels >= 0
+        all_beams += int(ret.sum())
+        all_static += int((labels[ret] == 0).sum())
+    # Tracks.
+    pos_err, vel_err, d2s = [], [], []
+    ids: list[set] = [set() for _ in range(rec.pedestrians.shape[1])]
+    false_moving = 0
+    for k in np.flatnonzero(use):
+        tr = rec.tracks[k]
+        people = rec.pedestrians[k]
+        gap = np.linalg.norm(people[:, :2] - rec.robot[k, :2], axis=1) - rec.radii - 0.177
+        for i in np.flatnonzero(tr.confirmed):
+            if len(people) == 0:
+                if tr.moving[i]:
+                    false_moving += 1
+                continue
+            d = np.linalg.norm(people[:, :2] - tr.means[i, :2], axis=1)
+            p = int(np.argmin(d))
+            if d[p] > match_radius:
+                if tr.moving[i]:
+                    false_moving += 1
+                continue
+            if gap[p] < min_gap:
+                continue
+            err = tr.means[i, :2] - people[p, :2]
+            pos_err.append(err @ err)
+            dv = tr.means[i, 2:] - people[p, 2:]
+            vel_err.append(dv @ dv)
+            d2s.append(float(err @ np.linalg.solve(tr.covs[i][:2, :2], err)))
+            ids[p].add(int(tr.ids[i]))
+    d2s = np.array(d2s)
+    ghosts = 0
+    if static_geometry_distance is not None:
+        for k in np.flatnonzero(use):
+            m = rec.maps[k]
+            if m is None:
+                continue
+            pts = m.occupied_points()
+            if len(pts) == 0:
+                continue
+            free = static_geometry_distance(pts) > 0.1 + m.resolution
+            recent = (rec.times <= rec.times[k]) & (rec.times >= rec.times[k] - ghost_age)
+            for j in np.flatnonzero(recent):
+                for p, person in enumerate(rec.pedestrians[j]):
+                    near = np.linalg.norm(pts - person[:2], axis=1) <= rec.radii[p] + 0.15
+                    free &= ~near
+            ghosts = max(ghosts, int(free.sum()))
+    return PerceptionScore(
+        pedestrian_recall=dyn_hits / moving_beams if moving_beams else float("nan"),
+        static_precision=static_right / called_static if called_static else float("nan"),
+        all_static_precision=all_static / all_beams if all_beams else float("nan"),
+        ghost_cells=ghosts,
+        position_rmse=float(np.sqrt(np.mean(pos_err))) if pos_err else float("nan"),
+        velocity_rmse=float(np.sqrt(np.mean(vel_err))) if vel_err else float("nan"),
+        coverage_68=float(np.mean(d2s <= 2.30)) if len(d2s) else float("nan"),
+        coverage_95=float(np.mean(d2s <= 5.99)) if len(d2s) else float("nan"),
+        track_scans=len(d2s),
+        ids_per_person=[len(s) for s in ids],
+        false_moving_scans=false_moving,
+    )

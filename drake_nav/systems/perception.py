@@ -1,0 +1,236 @@
+"""Perception systems: LidarClusterer and KalmanTracker (thin wrappers of the cores).
+
+Both run as periodic unrestricted updates at the scan rate, after the lidar in data-flow order
+(DESIGN.md offsets: lidar 0, clusterer +1 ms, tracker +2 ms), so a scan is clustered and tracked
+in the same instant. Their outputs are their state: the clusterer <-> tracker loop (the
+clusterer reads the tracker's moving tracks) has no algebraic loop, and the clusterer sees the
+tracks of the previous scan, predicted to the current scan's time.
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import Context, LeafSystem, State
+
+from drake_nav.algorithms.clustering import MapGrid, process_scan
+from drake_nav.algorithms.tracking import TrackState, tracker_step
+from drake_nav.messages import Clusters, LidarScan, StaticMap, Tracks
+from drake_nav.params import ClustererParams, TrackerParams
+
+__all__ = ["CLUSTERER_OFFSET", "TRACKER_OFFSET", "KalmanTracker", "LidarClusterer"]
+
+CLUSTERER_OFFSET = 1e-3  # s after the scan
+TRACKER_OFFSET = 2e-3  # s after the scan
+
+
+def _tracks_message(state: TrackState, params: TrackerParams) -> Tracks:
+    return Tracks(
+        ids=state.ids,
+        means=state.x,
+        covs=state.P,
+        ages=state.ages,
+        hits=state.hits,
+        misses=state.misses,
+        moving=state.moving,
+        confirmed=state.confirmed(params),
+        radii=state.radius,
+        t=state.t,
+    )
+
+
+class LidarClusterer(LeafSystem):
+    """Splits each scan into static and dynamic returns, clusters people, maps the static world.
+
+    Per scan (see :mod:`drake_nav.algorithms.clustering`): world points from ``scan`` and
+    ``robot_pose``; returns near a confirmed moving track (predicted to the scan's time) are
+    dynamic candidates; other returns on confidently occupied map cells are static; DBSCAN on
+    the rest; person-sized clusters go to the tracker with fitted centres; a cluster is dynamic
+    when a moving track claims it; every beam clears free space in the occupancy grid and
+    static returns mark it.
+
+    Reads only ``scan`` and ``robot_pose`` (and the tracker's ``tracks``), never ground truth.
+    A scan already processed, or one with a non-finite pose, is skipped (outputs unchanged).
+
+    .. pydrake_system::
+
+        name: LidarClusterer
+        input_ports:
+        - scan
+        - robot_pose
+        - tracks
+        output_ports:
+        - static_points
+        - static_map
+        - clusters
+        - beam_classes
+
+    ``static_points``: (N, 2) m, this scan's static returns (world). ``static_map``:
+    :class:`~drake_nav.messages.StaticMap`. ``clusters``: :class:`~drake_nav.messages.Clusters`
+    (person-sized candidates). ``beam_classes``: (M,) int per beam, -1 no return, 0 static,
+    1 dynamic.
+
+    Args:
+        params: clustering and map parameters (m, log-odds).
+        bounds: [x_min, y_min, x_max, y_max] (m) the map covers (plus params.map_margin).
+        num_beams: beams per scan.
+        period: s, the scan period.
+        noise_std: m, the lidar's range noise (scale of the circle fit's residuals).
+        tracker_params: to know which tracks are confirmed.
+        offset: s, the update's offset after the scan.
+    """
+
+    def __init__(
+        self,
+        params: ClustererParams,
+        bounds: list[float],
+        num_beams: int,
+        period: float,
+        noise_std: float,
+        tracker_params: TrackerParams,
+        offset: float = CLUSTERER_OFFSET,
+    ):
+        super().__init__()
+        self._params = params
+        self._tracker_params = tracker_params
+        self._radius_var = tracker_params.radius_floor_std**2
+        self._noise_std = max(noise_std, 1e-3)
+        self._grid = MapGrid.around(bounds, params.map_margin, params.map_resolution)
+        empty_scan = LidarScan(np.full(num_beams, np.inf), np.linspace(-1, 1, num_beams))
+        self.DeclareAbstractInputPort("scan", AbstractValue.Make(empty_scan))
+        self.DeclareVectorInputPort("robot_pose", 3)
+        self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
+        grid = np.zeros(self._grid.shape)
+        self._map = self.DeclareAbstractState(
+            AbstractValue.Make(
+                StaticMap(
+                    self._grid.origin, self._grid.resolution, grid, params.log_odds_occupied, -1.0
+                )
+            )
+        )
+        self._points = self.DeclareAbstractState(AbstractValue.Make(np.zeros((0, 2))))
+        self._clusters = self.DeclareAbstractState(AbstractValue.Make(Clusters.empty(-1.0)))
+        self._classes = self.DeclareAbstractState(
+            AbstractValue.Make(np.full(num_beams, -1, np.int64))
+        )
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
+        self.DeclareStateOutputPort("static_points", self._points)
+        self.DeclareStateOutputPort("static_map", self._map)
+        self.DeclareStateOutputPort("clusters", self._clusters)
+        self.DeclareStateOutputPort("beam_classes", self._classes)
+
+    @property
+    def grid(self) -> MapGrid:
+        return self._grid
+
+    def _update(self, context: Context, state: State) -> None:
+        scan: LidarScan = self.GetInputPort("scan").Eval(context)
+        pose = self.GetInputPort("robot_pose").Eval(context)
+        old_map: StaticMap = context.get_abstract_state(int(self._map)).get_value()
+        if scan.t <= old_map.t or not np.all(np.isfinite(pose)):
+            return
+        tracks: Tracks = self.GetInputPort("tracks").Eval(context)
+        recent = tracks.misses <= 1  # coasting tracks claim nothing (no self-sustaining ghosts)
+        dt = max(scan.t - tracks.t, 0.0)
+        xy = tracks.means[recent, :2] + dt * tracks.means[recent, 2:]
+        moving = (tracks.moving & tracks.confirmed)[recent]
+        settled = (~tracks.moving & (tracks.ages >= self._params.settle_time))[recent]
+        radius = np.column_stack([tracks.radii, np.full(len(tracks), self._radius_var)])[recent]
+        result = process_scan(
+            scan.ranges,
+            scan.angles,
+            pose,
+            xy,
+            moving,
+            settled,
+            old_map.log_odds,
+            self._grid,
+            self._params,
+            self._noise_std,
+            radius,
+        )
+        state.get_mutable_abstract_state(int(self._map)).set_value(
+            StaticMap(
+                self._grid.origin,
+                self._grid.resolution,
+                result.log_odds,
+                self._params.log_odds_occupied,
+                scan.t,
+            )
+        )
+        state.get_mutable_abstract_state(int(self._points)).set_value(result.static_points)
+        state.get_mutable_abstract_state(int(self._clusters)).set_value(
+            Clusters(
+                result.centroids,
+                result.extents,
+                result.counts,
+                result.centers,
+                result.center_covs,
+                result.radii,
+                result.radius_vars,
+                t=scan.t,
+            )
+        )
+        state.get_mutable_abstract_state(int(self._classes)).set_value(result.beam_class)
+
+
+class KalmanTracker(LeafSystem):
+    """Tracks people from the clusterer's candidates (see :mod:`drake_nav.algorithms.tracking`).
+
+    At each update it runs one tracker step with the clusters of the current scan (time from
+    the clusters' stamp: dt is simulated time). Clusters already processed are skipped, so a
+    dropped scan neither predicts nor counts a miss.
+
+    .. pydrake_system::
+
+        name: KalmanTracker
+        input_ports:
+        - clusters
+        output_ports:
+        - tracks
+
+    ``tracks``: :class:`~drake_nav.messages.Tracks` — every track, with ``confirmed`` and
+    ``moving`` flags; consumers use the confirmed ones.
+
+    Args:
+        params: process noise (m/s^2), gates, confirmation and deletion counts.
+        period: s, the scan period.
+        offset: s, the update's offset after the scan.
+        radius_prior: (m, m) population mean and standard deviation of a person's radius.
+    """
+
+    def __init__(
+        self,
+        params: TrackerParams,
+        period: float,
+        offset: float = TRACKER_OFFSET,
+        radius_prior: tuple[float, float] = (0.3, 0.05),
+    ):
+        super().__init__()
+        self._params = params
+        self._radius_prior = radius_prior
+        self.DeclareAbstractInputPort("clusters", AbstractValue.Make(Clusters.empty(-1.0)))
+        self._state = self.DeclareAbstractState(AbstractValue.Make(TrackState.empty(-1.0)))
+        self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks.empty(-1.0)))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
+        self.DeclareStateOutputPort("tracks", self._tracks)
+
+    def _update(self, context: Context, state: State) -> None:
+        clusters: Clusters = self.GetInputPort("clusters").Eval(context)
+        old: TrackState = context.get_abstract_state(int(self._state)).get_value()
+        if clusters.t <= old.t:
+            return
+        if old.t < 0:  # first scan: start the clock
+            old = TrackState.empty(clusters.t)
+        new = tracker_step(
+            old,
+            clusters.t,
+            clusters.centers,
+            clusters.center_covs,
+            self._params,
+            clusters.radii,
+            clusters.radius_vars,
+            self._radius_prior,
+        )
+        state.get_mutable_abstract_state(int(self._state)).set_value(new)
+        state.get_mutable_abstract_state(int(self._tracks)).set_value(
+            _tracks_message(new, self._params)
+        )
