@@ -157,8 +157,8 @@ class TrackerParams(_Validated):
     accel_noise_std: float = num(0.6, gt=0.0)  # m/s^2, white-acceleration process noise
     initial_velocity_std: float = num(1.0, gt=0.0)  # m/s, prior on a new track's velocity
     gate_chi2: float = num(13.8, gt=0.0)  # Mahalanobis d^2 gate (99.9% for 2 dof)
-    maneuver_chi2: float = num(5.99, gt=0.0)  # innovation d^2 above this: a maneuver (95%)
-    maneuver_scale: float = num(8.0, ge=1.0)  # acceleration noise x this for a maneuver step
+    maneuver_chi2: float = num(9.21, gt=0.0)  # innovation d^2 above this: a maneuver (99%)
+    maneuver_scale: float = num(20.0, ge=1.0)  # acceleration noise x this for a maneuver step
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted

@@ -105,7 +105,7 @@ class PerceptionScore:
     coverage_95: float  # fraction with d^2 <= 5.99
     track_scans: int  # confirmed track-scans matched to a person
     ids_per_person: list[int]  # distinct confirmed track ids matched to each person
-    false_moving_scans: int  # scans with a confirmed moving track matched to no person
+    false_moving_scans: int  # confirmed moving track-scans farther than 1.5 m from any person
 
 
 def score_perception(
@@ -129,11 +129,21 @@ def score_perception(
             the static geometry) that no person has covered in the last ghost_age seconds.
         static_geometry_distance: callable (N, 2) -> (N,) distance to the true static
             geometry (needed for ghosts; ghosts are not counted without it).
-        min_gap: m; track-scans of a person closer than this (surface to surface) to the
-            robot are left out: open loop, a blind scripted person may walk through the robot,
-            which in an episode is a collision, not a perception case.
+        min_gap: m; scans from the first time a person comes closer than this (surface to
+            surface) to the robot are left out: open loop, a blind scripted person may walk
+            through the robot, which in an episode is a collision that ends it, not a
+            perception case.
     """
     use = rec.times >= t_from
+    if rec.pedestrians.shape[1]:
+        gaps = (
+            np.linalg.norm(rec.pedestrians[:, :, :2] - rec.robot[:, None, :2], axis=2)
+            - rec.radii[None, :]
+            - 0.177
+        )
+        contact = np.flatnonzero(np.min(gaps, axis=1) < min_gap)
+        if len(contact):
+            use &= rec.times < rec.times[contact[0]]
     moving_beams = dyn_hits = 0
     called_static = static_right = 0
     all_beams = all_static = 0
@@ -158,19 +168,14 @@ def score_perception(
     for k in np.flatnonzero(use):
         tr = rec.tracks[k]
         people = rec.pedestrians[k]
-        gap = np.linalg.norm(people[:, :2] - rec.robot[k, :2], axis=1) - rec.radii - 0.177
         for i in np.flatnonzero(tr.confirmed):
-            if len(people) == 0:
-                if tr.moving[i]:
-                    false_moving += 1
-                continue
             d = np.linalg.norm(people[:, :2] - tr.means[i, :2], axis=1)
+            if tr.moving[i] and (len(d) == 0 or np.min(d) > 1.5):
+                false_moving += 1  # a phantom: nobody near it
+            if len(d) == 0:
+                continue
             p = int(np.argmin(d))
             if d[p] > match_radius:
-                if tr.moving[i]:
-                    false_moving += 1
-                continue
-            if gap[p] < min_gap:
                 continue
             err = tr.means[i, :2] - people[p, :2]
             pos_err.append(err @ err)

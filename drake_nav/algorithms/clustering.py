@@ -31,6 +31,7 @@ __all__ = [
     "explained_by_map",
     "extends_mapped_surface",
     "fit_circle",
+    "fit_circles",
     "near_moving_tracks",
     "scan_points_world",
     "update_log_odds",
@@ -163,6 +164,10 @@ class CircleFit:
     radius_meas_var: float = float("inf")  # m^2, its variance (inf: the arc tells nothing)
 
 
+#: Floor on |cos(beam, circle normal)| in the circle fit's noise model.
+GRAZING_FLOOR = 0.3
+
+
 def _centre_guess(points: np.ndarray, sensor: np.ndarray, radius: float) -> np.ndarray:
     """The centroid pushed away from the sensor by 2r/pi (a half arc's centroid offset)."""
     centroid = points.mean(axis=0)
@@ -181,6 +186,7 @@ def fit_circle(
     floor_std: float,
     iterations: int = 8,
     known_radius: tuple[float, float] | None = None,
+    initial_center: np.ndarray | None = None,
 ) -> CircleFit:
     """Fit a circle to the visible arc of a person; the centre is the measurement.
 
@@ -188,78 +194,133 @@ def fit_circle(
     centre (by about 0.19 m for a 0.3 m cylinder seen across its width), so the centre is
     fitted. Gauss-Newton on the radial residuals ``|p_i - c| - r`` with a Gaussian prior on the
     radius (``radius_prior`` +- ``radius_std``), started from the centroid pushed away from the
-    sensor by the prior radius.
+    sensor by ``2 r / pi`` (or from ``initial_center``). Range noise moves a return along its
+    beam, so each residual's noise is ``noise_std * |cos(beam, normal)|`` (floored at
+    GRAZING_FLOOR where the beam grazes the circle).
 
-    The covariance of the centre is ``s^2 (J^T J + prior)^-1`` marginalised to the centre,
-    with ``s`` the larger of the range noise ``noise_std`` and the fit's RMS residual, plus
-    ``floor_std^2`` on each axis for the model error (people are not cylinders).
+    The covariance of the centre is ``s^2 (J^T W J + prior)^-1`` marginalised to the centre,
+    with ``s`` the larger of ``noise_std`` and the fit's RMS residual (in range-noise units),
+    plus ``floor_std^2`` on each axis for the model error (people are not cylinders).
+
+    The arc's own information on the radius (the fit with the population prior removed) is
+    returned as ``radius_meas`` +- ``radius_meas_var`` for the tracker, which learns each
+    person's radius; ``known_radius`` = (mean, variance) from that track then conditions the
+    centre (a Gaussian update of the joint centre-radius estimate), shrinking its uncertainty
+    along the line of sight. :func:`fit_circles` does the same for many arcs at once.
 
     Args:
         points: (K, 2) the cluster's world points (K >= 1).
         sensor: (2,) the sensor's world position.
-        radius_prior, radius_std: m, prior on the radius.
+        radius_prior, radius_std: m, population prior on a person's radius.
         noise_std: m, range noise of the lidar.
         floor_std: m, floor on the centre's standard deviation per axis.
         iterations: Gauss-Newton iterations.
         known_radius: (m, m^2) the track's radius estimate, or None.
-
-    The arc's own information on the radius (the fit with the population prior removed) is
-    returned as ``radius_meas`` +- ``radius_meas_var`` for the tracker, which learns each
-    person's radius; ``known_radius`` from that track then conditions the centre (a Gaussian
-    update of the joint centre-radius estimate), shrinking its uncertainty along the line of
-    sight.
+        initial_center: (2,) m, a starting guess (the track's prediction), or None.
     """
-    p = np.asarray(points, float)
-    c = _centre_guess(p, np.asarray(sensor, float), radius_prior)
-    r = radius_prior
+    return fit_circles(
+        [points],
+        sensor,
+        radius_prior,
+        radius_std,
+        noise_std,
+        floor_std,
+        iterations,
+        [known_radius],
+        [initial_center],
+    )[0]
+
+
+def fit_circles(
+    point_sets: list[np.ndarray],
+    sensor: np.ndarray,
+    radius_prior: float,
+    radius_std: float,
+    noise_std: float,
+    floor_std: float,
+    iterations: int = 8,
+    known_radii: list | None = None,
+    initial_centers: list | None = None,
+) -> list[CircleFit]:
+    """:func:`fit_circle` for many arcs at once (vectorised over arcs; same results)."""
+    n = len(point_sets)
+    if n == 0:
+        return []
+    sensor = np.asarray(sensor, float)
+    known_radii = known_radii or [None] * n
+    initial_centers = initial_centers or [None] * n
+    kmax = max(len(p) for p in point_sets)
+    P = np.zeros((n, kmax, 2))
+    M = np.zeros((n, kmax))
+    for i, pts in enumerate(point_sets):
+        P[i, : len(pts)] = pts
+        M[i, : len(pts)] = 1.0
+    counts = M.sum(axis=1)
+    c = np.empty((n, 2))
+    r = np.empty(n)
+    for i, pts in enumerate(point_sets):
+        c[i] = (
+            _centre_guess(np.asarray(pts, float), sensor, radius_prior)
+            if initial_centers[i] is None
+            else initial_centers[i]
+        )
+        r[i] = radius_prior if known_radii[i] is None else known_radii[i][0]
     w_prior = (noise_std / radius_std) ** 2  # the prior as a pseudo-residual weight
-    H = np.eye(3)
+    rays = P - sensor
+    rays /= np.maximum(np.linalg.norm(rays, axis=2), 1e-9)[..., None]
+    H = np.tile(np.eye(3), (n, 1, 1))
     for _ in range(iterations):
-        diff = p - c
-        norm = np.maximum(np.linalg.norm(diff, axis=1), 1e-9)
-        res = norm - r
-        J = np.column_stack([-diff[:, 0] / norm, -diff[:, 1] / norm, -np.ones(len(p))])
-        H = J.T @ J
-        H[2, 2] += w_prior
-        g = J.T @ res
-        g[2] += w_prior * (r - radius_prior)
-        try:
-            step = np.linalg.solve(H + 1e-9 * np.eye(3), -g)
-        except np.linalg.LinAlgError:
+        diff = P - c[:, None, :]
+        norm = np.maximum(np.linalg.norm(diff, axis=2), 1e-9)
+        res = (norm - r[:, None]) * M
+        J = np.stack([-diff[..., 0] / norm, -diff[..., 1] / norm, -np.ones_like(norm)], -1)
+        proj = np.maximum(np.abs(np.sum(rays * diff, axis=2) / norm), GRAZING_FLOOR)
+        w = M / proj**2
+        Jw = J * w[..., None]
+        H = np.einsum("nki,nkj->nij", Jw, J)
+        H[:, 2, 2] += w_prior
+        g = np.einsum("nki,nk->ni", Jw, res)
+        g[:, 2] += w_prior * (r - radius_prior)
+        step = np.linalg.solve(H + 1e-9 * np.eye(3), -g[..., None])[..., 0]
+        c = c + step[:, :2]
+        r = np.clip(r + step[:, 2], 0.3 * radius_prior, 2.0 * radius_prior)
+        if np.max(np.abs(step)) < 1e-5:  # 10 um: far below the noise
             break
-        c = c + step[:2]
-        r = float(np.clip(r + step[2], 0.3 * radius_prior, 2.0 * radius_prior))
-        if np.linalg.norm(step) < 1e-6:
-            break
-    diff = p - c
-    rms = float(np.sqrt(np.mean((np.linalg.norm(diff, axis=1) - r) ** 2)))
-    s2 = max(noise_std, rms) ** 2
-    try:
-        cov3 = s2 * np.linalg.inv(H + 1e-12 * np.eye(3))
-    except np.linalg.LinAlgError:
-        cov3 = np.eye(3)
-    theta = np.array([c[0], c[1], r])
-    # The arc's own radius information: the posterior's minus the population prior's.
-    prior_var = radius_std**2 * s2 / noise_std**2
-    info = 1.0 / cov3[2, 2] - 1.0 / prior_var
-    r_meas, r_meas_var = float("nan"), float("inf")
-    if info > 1e-9:
-        r_meas_var = 1.0 / info
-        r_meas = r_meas_var * (r / cov3[2, 2] - radius_prior / prior_var)
-    if known_radius is not None and np.isfinite(known_radius[1]):
-        gain = cov3[:, 2] / (cov3[2, 2] + known_radius[1])
-        theta = theta + gain * (known_radius[0] - theta[2])
-        cov3 = cov3 - np.outer(gain, cov3[2, :])
-    cov = cov3[:2, :2]
-    cov = 0.5 * (cov + cov.T) + floor_std**2 * np.eye(2)
-    return CircleFit(
-        center=theta[:2],
-        radius=float(theta[2]),
-        cov=cov,
-        rms=rms,
-        radius_meas=r_meas,
-        radius_meas_var=r_meas_var,
-    )
+    diff = P - c[:, None, :]
+    norm = np.maximum(np.linalg.norm(diff, axis=2), 1e-9)
+    proj = np.maximum(np.abs(np.sum(rays * diff, axis=2) / norm), GRAZING_FLOOR)
+    rms = np.sqrt(np.sum((((norm - r[:, None]) / proj) ** 2) * M, axis=1) / counts)
+    s2 = np.maximum(noise_std, rms) ** 2
+    cov3s = s2[:, None, None] * np.linalg.inv(H + 1e-12 * np.eye(3))
+    fits = []
+    for i in range(n):
+        cov3 = cov3s[i]
+        theta = np.array([c[i, 0], c[i, 1], r[i]])
+        # The arc's own radius information: the posterior's minus the population prior's.
+        prior_var = radius_std**2 * s2[i] / noise_std**2
+        info = 1.0 / cov3[2, 2] - 1.0 / prior_var
+        r_meas, r_meas_var = float("nan"), float("inf")
+        if info > 1e-9:
+            r_meas_var = 1.0 / info
+            r_meas = r_meas_var * (r[i] / cov3[2, 2] - radius_prior / prior_var)
+        known = known_radii[i]
+        if known is not None and np.isfinite(known[1]):
+            gain = cov3[:, 2] / (cov3[2, 2] + known[1])
+            theta = theta + gain * (known[0] - theta[2])
+            cov3 = cov3 - np.outer(gain, cov3[2, :])
+        cov = cov3[:2, :2]
+        cov = 0.5 * (cov + cov.T) + floor_std**2 * np.eye(2)
+        fits.append(
+            CircleFit(
+                center=theta[:2],
+                radius=float(theta[2]),
+                cov=cov,
+                rms=float(rms[i]),
+                radius_meas=float(r_meas),
+                radius_meas_var=float(r_meas_var),
+            )
+        )
+    return fits
 
 
 def _beam_spacing(unit: np.ndarray) -> float:
@@ -325,18 +386,26 @@ def update_log_odds(
     k = 1
     while 2 * k * spacing * ds <= ds:  # the first band's k at distance ds
         k *= 2
+    n_beams = len(stop)
+    all_beams = np.arange(n_beams)
     while True:
         d1 = ds / (spacing * k) if k > 1 else np.inf  # beyond d1 the band's k is too sparse
-        beams = np.arange(0, len(stop), k)
-        j0 = max(int(np.ceil(d0 / ds)), 1)
-        j1 = np.minimum(np.floor(np.minimum(stop[beams], d1 - 1e-12) / ds), 1e9).astype(np.int64)
+        # Representatives (every k-th beam) are sampled over the band; a beam in between that
+        # reaches farther than its representative (a depth jump) is sampled from where the
+        # representative stops, so nothing it crosses is missed.
+        rep = np.minimum(all_beams - all_beams % k, n_beams - 1)
+        is_rep = all_beams % k == 0
+        start_d = np.where(is_rep, d0, np.maximum(d0, stop[rep]))
+        end_d = np.minimum(stop, d1 - 1e-12)
+        j0 = np.maximum(np.ceil(start_d / ds), 1).astype(np.int64)
+        j1 = np.floor(np.minimum(end_d, 1e6) / ds).astype(np.int64)
         counts = np.maximum(j1 - j0 + 1, 0)
         total = int(counts.sum())
         if total:
-            b = np.repeat(beams, counts)
+            b = np.repeat(all_beams, counts)
             first = np.repeat(np.cumsum(counts) - counts, counts)
             stagger = 0.5 * ((b // k) % 2)
-            dist = (np.arange(total) - first + j0 - stagger) * ds
+            dist = (np.arange(total) - first + np.repeat(j0, counts) - stagger) * ds
             cx = np.floor((ox + unit[b, 0] * dist) / res).astype(np.int64)
             cy = np.floor((oy + unit[b, 1] * dist) / res).astype(np.int64)
             inside = (cx >= 0) & (cx < cols) & (cy >= 0) & (cy < rows)
@@ -447,6 +516,7 @@ def process_scan(
     params,
     noise_std: float,
     track_radius: np.ndarray | None = None,
+    track_claim: np.ndarray | None = None,
 ) -> ScanClassification:
     """Classify one scan's returns static / dynamic, cluster candidates, update the map.
 
@@ -468,6 +538,8 @@ def process_scan(
         track_moving: (T,) bool, confirmed and moving.
         track_settled: (T,) bool, has stood still for settle_time.
         track_radius: (T, 2) each track's radius estimate (m) and its variance (m^2), or None.
+        track_claim: (T,) m, radius around each predicted centre within which returns are the
+            track's (default person_radius + claim_margin; larger for coasting tracks).
         log_odds: the occupancy grid before this scan.
         grid: its geometry.
         params: ClustererParams.
@@ -479,19 +551,34 @@ def process_scan(
     sensor = np.asarray(pose[:2], float)
     dist = np.linalg.norm(pts - sensor, axis=1)
     moving_xy = track_xy[track_moving]
-    # Returns on a tracked person (within its radius + a margin of the predicted centre) are
-    # always clustered, so a person who stood still (and was mapped) keeps its track and is
-    # followed the moment it walks off.
-    claimed = near_moving_tracks(pts, track_xy, params.person_radius + params.claim_margin)
-    explained = explained_by_map(pts, log_odds, grid, params.log_odds_explained) & ~claimed
-    to_cluster = ~explained & (dist <= params.cluster_range)
-    sub = np.flatnonzero(to_cluster)
+    # Gated clustering: returns on a tracked person are that track's cluster without DBSCAN —
+    # unexplained ones within its claim radius (person radius + margin, wider while it
+    # coasts), mapped ones only within its radius + 5 cm (a person who stood still and was
+    # mapped keeps its track and is followed the moment it walks off, without taking in a
+    # wall beside it). DBSCAN clusters the rest of the unexplained returns.
+    if track_claim is None:
+        track_claim = np.full(len(track_xy), params.person_radius + params.claim_margin)
+    on_map = explained_by_map(pts, log_odds, grid, params.log_odds_explained)
+    claimed = np.zeros(len(pts), bool)
     labels = np.full(len(pts), -1, np.int64)
-    labels[sub] = dbscan_labels(pts[sub], params.eps, params.min_samples)
+    if len(pts) and len(track_xy):
+        d = np.sqrt(np.sum((pts[:, None, :] - track_xy[None, :, :]) ** 2, axis=2))
+        nearest = np.argmin(d, axis=1)
+        dn = d[np.arange(len(pts)), nearest]
+        body = params.person_radius + 0.05
+        if track_radius is not None:
+            body = track_radius[nearest, 0] + 0.05
+        claimed = np.where(on_map, dn <= body, dn <= track_claim[nearest])
+        labels[claimed] = nearest[claimed]
+    explained = on_map & ~claimed
+    to_cluster = ~explained & ~claimed & (dist <= params.cluster_range)
+    sub = np.flatnonzero(to_cluster)
+    free_labels = dbscan_labels(pts[sub], params.eps, params.min_samples)
+    labels[sub] = np.where(free_labels >= 0, free_labels + len(track_xy), -1)
     centroids, extents, counts, members = cluster_stats(pts, labels)
     point_dynamic = np.zeros(len(pts), bool)
     point_unmarked = np.zeros(len(pts), bool)  # static but not (yet) marking the map
-    keep, fits, dynamic = [], [], []
+    keep, owners, knowns, starts = [], [], [], []
     for k in np.flatnonzero(extents <= params.max_person_extent):
         mem = members[k]
         if not np.any(claimed[mem]) and extends_mapped_surface(
@@ -506,20 +593,27 @@ def process_scan(
             d = np.linalg.norm(track_xy - guess, axis=1)
             j = int(np.argmin(d))
             owner = j if d[j] <= params.track_gate else -1
-        known = None
-        if owner >= 0 and track_radius is not None:
-            known = (float(track_radius[owner, 0]), float(track_radius[owner, 1]))
-        f = fit_circle(
-            pts[mem],
-            sensor,
-            params.person_radius,
-            params.person_radius_std,
-            noise_std,
-            params.center_floor_std,
-            known_radius=known,
-        )
         keep.append(k)
-        fits.append(f)
+        owners.append(owner)
+        knowns.append(
+            (float(track_radius[owner, 0]), float(track_radius[owner, 1]))
+            if owner >= 0 and track_radius is not None
+            else None
+        )
+        starts.append(track_xy[owner] if owner >= 0 else None)
+    fits = fit_circles(
+        [pts[members[k]] for k in keep],
+        sensor,
+        params.person_radius,
+        params.person_radius_std,
+        noise_std,
+        params.center_floor_std,
+        known_radii=knowns,
+        initial_centers=starts,
+    )
+    dynamic = []
+    for k, owner in zip(keep, owners, strict=True):
+        mem = members[k]
         is_dyn = owner >= 0 and bool(track_moving[owner])
         dynamic.append(is_dyn)
         if is_dyn:

@@ -128,12 +128,16 @@ class LidarClusterer(LeafSystem):
         if scan.t <= old_map.t or not np.all(np.isfinite(pose)):
             return
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
-        recent = tracks.misses <= 1  # coasting tracks claim nothing (no self-sustaining ghosts)
+        # Recently updated tracks, and confirmed ones coasting through an occlusion (whose
+        # returns, when the person reappears beside an obstacle, must stay theirs).
+        recent = (tracks.misses <= 1) | tracks.confirmed
         dt = max(scan.t - tracks.t, 0.0)
         xy = tracks.means[recent, :2] + dt * tracks.means[recent, 2:]
         moving = (tracks.moving & tracks.confirmed)[recent]
         settled = (~tracks.moving & (tracks.ages >= self._params.settle_time))[recent]
         radius = np.column_stack([tracks.radii, np.full(len(tracks), self._radius_var)])[recent]
+        sigma = np.sqrt(np.trace(tracks.covs[recent][:, :2, :2], axis1=1, axis2=2))
+        claim = self._params.person_radius + self._params.claim_margin + 2.0 * sigma
         result = process_scan(
             scan.ranges,
             scan.angles,
@@ -146,6 +150,7 @@ class LidarClusterer(LeafSystem):
             self._params,
             self._noise_std,
             radius,
+            claim,
         )
         state.get_mutable_abstract_state(int(self._map)).set_value(
             StaticMap(

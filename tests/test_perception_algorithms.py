@@ -1,0 +1,274 @@
+"""Perception cores on synthetic data: points, circle fit, map clearing, the tracker."""
+
+import numpy as np
+import pytest
+
+from drake_nav.algorithms.clustering import (
+    MapGrid,
+    arc_is_convex,
+    fit_circle,
+    process_scan,
+    scan_points_world,
+    update_log_odds,
+)
+from drake_nav.algorithms.tracking import TrackState, tracker_step
+from drake_nav.params import ClustererParams, TrackerParams
+
+
+def arc(center, radius, sensor, n=25, noise=0.0, rng=None):
+    """Points on the side of a circle visible from ``sensor`` (its near half)."""
+    c, s = np.asarray(center, float), np.asarray(sensor, float)
+    view = np.arctan2(*(s - c)[::-1])
+    half = np.arccos(radius / np.linalg.norm(s - c))  # tangent points
+    a = np.linspace(view - half * 0.97, view + half * 0.97, n)
+    pts = c + radius * np.column_stack([np.cos(a), np.sin(a)])
+    if noise:
+        # Range noise: along the line of sight.
+        d = pts - s
+        r = np.linalg.norm(d, axis=1)
+        pts = s + d / r[:, None] * (r + noise * rng.standard_normal(n))[:, None]
+    return pts
+
+
+def test_scan_points_world_drops_bad_returns():
+    ranges = np.array([1.0, np.inf, np.nan, 0.0, -1.0, 2.0])
+    angles = np.array([0.0, 0.1, 0.2, 0.3, 0.4, np.pi / 2])
+    idx, pts = scan_points_world(ranges, angles, np.array([1.0, 2.0, np.pi / 2]))
+    np.testing.assert_array_equal(idx, [0, 5])
+    np.testing.assert_allclose(pts, [[1.0, 3.0], [-1.0, 2.0]], atol=1e-12)
+
+
+def test_circle_fit_finds_the_centre_not_the_centroid():
+    center, sensor = np.array([3.0, 1.0]), np.array([0.0, 0.0])
+    pts = arc(center, 0.3, sensor)
+    # The centroid of the visible arc sits short of the centre (about 0.19 m for 0.3 m).
+    assert np.linalg.norm(pts.mean(axis=0) - center) > 0.15
+    f = fit_circle(pts, sensor, 0.3, 0.05, 0.02, 0.0)
+    np.testing.assert_allclose(f.center, center, atol=1e-6)
+    assert f.radius == pytest.approx(0.3, abs=1e-6)
+
+
+def test_circle_fit_learns_another_radius_and_its_covariance_is_honest():
+    rng = np.random.default_rng(1)
+    center, sensor, noise = np.array([2.5, -1.0]), np.array([0.0, 0.0]), 0.02
+    d2, radii = [], []
+    for _ in range(400):
+        # People's radii spread as the prior says (0.3 +- 0.05 m): the covariance is the
+        # centre's uncertainty over that spread and the range noise.
+        radius = rng.normal(0.3, 0.05)
+        pts = arc(center, radius, sensor, n=30, noise=noise, rng=rng)
+        f = fit_circle(pts, sensor, 0.3, 0.05, noise, 0.0)
+        e = f.center - center
+        d2.append(e @ np.linalg.solve(f.cov, e))
+    for _ in range(100):
+        pts = arc(center, 0.25, sensor, n=30, noise=noise, rng=rng)
+        radii.append(fit_circle(pts, sensor, 0.3, 0.05, noise, 0.0).radius_meas)
+    d2 = np.array(d2)
+    # An honest 2-D covariance: about 68% inside d^2 <= 2.30 (a little more: the noise model
+    # floors grazing returns), 95% inside 5.99.
+    assert 0.58 <= np.mean(d2 <= 2.30) <= 0.85
+    assert np.mean(d2 <= 5.99) >= 0.90
+    # With the population prior removed, the arcs' own radius estimates centre on 0.25.
+    assert np.median(radii) == pytest.approx(0.25, abs=0.01)
+
+
+def test_circle_fit_with_a_known_radius_is_tighter_along_the_line_of_sight():
+    rng = np.random.default_rng(2)
+    center, sensor = np.array([3.0, 0.0]), np.array([0.0, 0.0])
+    pts = arc(center, 0.3, sensor, n=20, noise=0.02, rng=rng)
+    free = fit_circle(pts, sensor, 0.3, 0.05, 0.02, 0.0)
+    known = fit_circle(pts, sensor, 0.3, 0.05, 0.02, 0.0, known_radius=(0.3, 1e-4))
+    assert known.cov[0, 0] < 0.95 * free.cov[0, 0]  # x is the line of sight here
+    assert np.linalg.norm(known.center - center) < 0.03
+
+
+def test_convexity_tells_a_person_from_a_wall():
+    sensor = np.array([0.0, 0.0])
+    person = arc([3.0, 0.0], 0.3, sensor, n=30)
+    wall = np.column_stack([np.full(30, 2.8), np.linspace(-0.3, 0.3, 30)])
+    assert arc_is_convex(person, sensor, 0.3, 0.02)
+    assert not arc_is_convex(wall, sensor, 0.3, 0.02)
+
+
+def room_ranges(sensor, angles, size=(10.0, 8.0)):
+    c, s = np.cos(angles), np.sin(angles)
+    with np.errstate(divide="ignore"):
+        tx = np.where(c > 0, (size[0] - sensor[0]) / c, np.where(c < 0, -sensor[0] / c, np.inf))
+        ty = np.where(s > 0, (size[1] - sensor[1]) / s, np.where(s < 0, -sensor[1] / s, np.inf))
+    return np.minimum(tx, ty)
+
+
+@pytest.mark.parametrize("kind,at_least", [("room", 0.97), ("random", 0.85)])
+def test_free_space_clearing_matches_fine_ray_marching(kind, at_least):
+    grid = MapGrid.around([0, 0, 10, 8], 0.5, 0.05)
+    sensor = np.array([2.0, 4.0])
+    angles = np.linspace(-2.35, 2.35, 811)
+    if kind == "room":  # walls with two occluders: the depth jumps of a real scan
+        ranges = room_ranges(sensor, angles)
+        ranges[300:330], ranges[500:520] = 3.0, 1.5
+    else:  # every beam its own depth: the worst case for sharing work between beams
+        ranges = np.random.default_rng(0).uniform(0.5, 4.5, 811)
+    ends = sensor + ranges[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+    hit = np.ones(811, bool)
+    out = update_log_odds(
+        np.zeros(grid.shape),
+        grid,
+        sensor,
+        ends,
+        hit,
+        hit,
+        hit=0.85,
+        miss=0.4,
+        clamp=3.5,
+        clear_range=10.0,
+    )
+    # Reference: march every beam at 1 mm, up to one cell short of its end.
+    ref = np.zeros(grid.shape, bool)
+    for a, r in zip(angles, ranges, strict=True):
+        s = np.arange(0.001, r - 0.05, 0.001)
+        p = sensor + s[:, None] * np.array([np.cos(a), np.sin(a)])
+        flat, inside = grid.flat_index(p)
+        ref.ravel()[flat[inside]] = True
+    hit_cells = np.zeros(grid.shape, bool)
+    flat, inside = grid.flat_index(ends)
+    hit_cells.ravel()[flat[inside]] = True
+    ref &= ~hit_cells
+    cleared = out < 0
+    assert np.all(out[hit_cells] == pytest.approx(0.85))  # static returns mark their cells
+    assert np.mean(cleared[ref]) >= at_least  # cells the beams cross are cleared...
+    assert not np.any(cleared & ~ref)  # ... and no cell they do not cross
+
+
+def test_clearing_is_clamped_and_reversible():
+    grid = MapGrid.around([0, 0, 4, 4], 0.0, 0.1)
+    sensor = np.array([0.5, 2.0])
+    ends = np.array([[3.5, 2.0]])
+    lo = np.zeros(grid.shape)
+    for _ in range(20):  # a static return: climbs to the clamp
+        lo = update_log_odds(
+            lo,
+            grid,
+            sensor,
+            ends,
+            np.array([True]),
+            np.array([True]),
+            hit=0.85,
+            miss=0.4,
+            clamp=3.5,
+            clear_range=10.0,
+        )
+    flat, _ = grid.flat_index(ends)
+    assert lo.ravel()[flat[0]] == 3.5
+    longer = np.array([[3.9, 2.0]])
+    for _ in range(9):  # the thing left: the beam now passes through, 9 misses clear it
+        lo = update_log_odds(
+            lo,
+            grid,
+            sensor,
+            longer,
+            np.array([True]),
+            np.array([True]),
+            hit=0.85,
+            miss=0.4,
+            clamp=3.5,
+            clear_range=10.0,
+        )
+    assert lo.ravel()[flat[0]] < 0.5
+
+
+# --- tracker -------------------------------------------------------------------------------
+
+P = TrackerParams()
+DT = 1.0 / 15.0
+R = np.eye(2) * 0.01**2
+
+
+def run_tracker(positions, rng=None, noise=0.01, drop=()):
+    """Feed the tracker one measurement list per scan; return the states."""
+    state = TrackState.empty(0.0)
+    states = []
+    for k, zs in enumerate(positions):
+        t = k * DT
+        z = np.array(zs, float).reshape(-1, 2)
+        if rng is not None and len(z):
+            z = z + noise * rng.standard_normal(z.shape)
+        if k in drop:
+            z = np.zeros((0, 2))
+        state = tracker_step(state, t, z, np.repeat(R[None], len(z), 0), P)
+        states.append(state)
+    return states
+
+
+def test_constant_velocity_target_converges():
+    rng = np.random.default_rng(3)
+    v = np.array([0.8, -0.3])
+    states = run_tracker([[np.array([1.0, 2.0]) + v * k * DT] for k in range(60)], rng)
+    last = states[-1]
+    assert len(last) == 1 and last.confirmed(P)[0] and last.moving[0]
+    np.testing.assert_allclose(last.x[0, 2:], v, atol=0.08)
+    np.testing.assert_allclose(last.x[0, :2], np.array([1.0, 2.0]) + v * 59 * DT, atol=0.03)
+
+
+def test_static_target_never_moves():
+    rng = np.random.default_rng(4)
+    states = run_tracker([[[2.0, 1.0]] for _ in range(300)], rng, noise=0.01)
+    assert not any(s.moving.any() for s in states)
+    assert len(states[-1]) == 1 and states[-1].ids[0] == 1
+
+
+def test_crossing_targets_keep_their_ids():
+    rng = np.random.default_rng(5)
+    frames = []
+    for k in range(90):
+        t = k * DT
+        a = np.array([-2.0 + 1.0 * t, 0.4])  # they pass 0.8 m apart
+        b = np.array([4.0 - 1.0 * t, -0.4])
+        frames.append([a, b])
+    states = run_tracker(frames, rng)
+    ids_a, ids_b = set(), set()
+    for k, s in enumerate(states[5:], start=5):
+        t = k * DT
+        a = np.array([-2.0 + t, 0.4])
+        for i in range(len(s)):
+            (ids_a if np.linalg.norm(s.x[i, :2] - a) < 0.3 else ids_b).add(int(s.ids[i]))
+    assert len(ids_a) == 1 and len(ids_b) == 1 and ids_a != ids_b
+
+
+def test_missed_detections_coast_and_keep_the_id():
+    rng = np.random.default_rng(6)
+    v = np.array([1.0, 0.0])
+    hidden = set(range(30, 44))  # 14 scans, just under a second
+    states = run_tracker([[v * k * DT] for k in range(70)], rng, drop=hidden)
+    assert all(len(states[k]) == 1 for k in range(31, 44))
+    assert states[35].misses[0] == 6  # coasting, covariance growing
+    assert states[43].P[0, 0, 0] > states[29].P[0, 0, 0]
+    assert states[-1].ids.tolist() == [1]
+
+
+def test_tentative_tracks_die_and_nan_is_ignored():
+    states = run_tracker([[[1.0, 1.0]], [], [], [], [[np.nan, 2.0]], []])
+    assert len(states[0]) == 1 and not states[0].confirmed(P)[0]
+    assert len(states[3]) == 0  # unconfirmed: deleted after tentative_max_misses
+    assert len(states[4]) == 0  # a NaN measurement starts nothing
+
+
+def test_process_scan_with_empty_and_invalid_scans():
+    params = ClustererParams()
+    grid = MapGrid.around([0, 0, 5, 5], 1.0, 0.05)
+    pose = np.array([2.0, 2.0, 0.0])
+    for ranges in (np.full(811, np.nan), np.full(811, np.inf), np.zeros(811), np.zeros(0)):
+        angles = np.linspace(-2.3, 2.3, len(ranges))
+        res = process_scan(
+            ranges,
+            angles,
+            pose,
+            np.zeros((0, 2)),
+            np.zeros(0, bool),
+            np.zeros(0, bool),
+            np.zeros(grid.shape),
+            grid,
+            params,
+            0.02,
+        )
+        assert len(res.centers) == 0 and len(res.static_points) == 0
+        assert np.all(res.beam_class == -1)
