@@ -272,3 +272,23 @@ def test_process_scan_with_empty_and_invalid_scans():
         )
         assert len(res.centers) == 0 and len(res.static_points) == 0
         assert np.all(res.beam_class == -1)
+
+
+def test_small_dbscan_agrees_with_scikit_learn():
+    from sklearn.cluster import DBSCAN
+
+    from drake_nav.algorithms.clustering import _dbscan_small
+
+    rng = np.random.default_rng(7)
+    for trial in range(200):
+        n = int(rng.integers(3, 64))
+        pts = np.vstack([rng.normal(c, 0.08, (n // 3 + 1, 2)) for c in rng.uniform(0, 2, (3, 2))])
+        eps, min_samples = 0.2, int(rng.integers(2, 6))
+        ours = _dbscan_small(pts, eps, min_samples)
+        ref = DBSCAN(eps=eps, min_samples=min_samples).fit(pts).labels_
+        np.testing.assert_array_equal(ours < 0, ref < 0)
+        core = DBSCAN(eps=eps, min_samples=min_samples).fit(pts).core_sample_indices_
+        # Same partition of the core points (labels may be numbered differently).
+        for i in core:
+            for j in core:
+                assert (ours[i] == ours[j]) == (ref[i] == ref[j]), trial

@@ -21,6 +21,8 @@ One scan is processed in these steps (each a function below, driven by :func:`pr
 import dataclasses as dc
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 from sklearn.cluster import DBSCAN
 
 __all__ = [
@@ -113,14 +115,44 @@ def explained_by_map(
 
 
 def dbscan_labels(points: np.ndarray, eps: float, min_samples: int) -> np.ndarray:
-    """DBSCAN cluster labels (K,), -1 for noise; no work when there are too few points."""
+    """DBSCAN cluster labels (K,), -1 for noise; no work when there are too few points.
+
+    scikit-learn's DBSCAN, except for small sets (at most SMALL_DBSCAN points — the usual case
+    once the map explains the background), where its fixed cost (about 0.5 ms) dominates:
+    those are clustered by :func:`_dbscan_small`, the same algorithm on a dense neighbour
+    matrix (a test checks both agree).
+    """
     if len(points) < min_samples:
         return np.full(len(points), -1, np.int64)
-    # Brute force is the fastest neighbour search for the few hundred points DBSCAN sees
-    # once the map explains the background (measured: 0.57 ms for 30 points vs 0.83 auto).
+    if len(points) <= SMALL_DBSCAN:
+        return _dbscan_small(points, eps, min_samples)
+    # Brute force is the fastest neighbour search for a few hundred points.
     algorithm = "brute" if len(points) <= 300 else "ball_tree"
     db = DBSCAN(eps=eps, min_samples=min_samples, algorithm=algorithm)
     return db.fit(points).labels_.astype(np.int64)
+
+
+#: Point sets at most this large are clustered without scikit-learn's overhead.
+SMALL_DBSCAN = 64
+
+
+def _dbscan_small(points: np.ndarray, eps: float, min_samples: int) -> np.ndarray:
+    """DBSCAN on a dense neighbour matrix: core points (>= min_samples neighbours within eps,
+    itself included) connected through eps-neighbourhoods form clusters; a border point joins
+    the cluster of its first core neighbour; the rest is noise."""
+    d2 = np.sum((points[:, None, :] - points[None, :, :]) ** 2, axis=2)
+    near = d2 <= eps * eps
+    core = near.sum(axis=1) >= min_samples
+    labels = np.full(len(points), -1, np.int64)
+    idx = np.flatnonzero(core)
+    if len(idx) == 0:
+        return labels
+    _, comp = connected_components(csr_matrix(near[np.ix_(idx, idx)]), directed=False)
+    labels[idx] = comp
+    border = ~core & near[:, core].any(axis=1)
+    first_core = np.argmax(near[np.ix_(np.flatnonzero(border), idx)], axis=1)
+    labels[border] = comp[first_core]
+    return labels
 
 
 def cluster_stats(
@@ -586,7 +618,7 @@ def process_scan(
         ):
             continue  # newly revealed static surface (e.g. behind a person who walked on)
         if not arc_is_convex(pts[mem], sensor, params.person_radius, noise_std):
-            continue
+            continue  # flat: a piece of wall, not a person
         owner = -1
         if len(track_xy):
             guess = _centre_guess(pts[mem], sensor, params.person_radius)

@@ -250,7 +250,7 @@ def tracker_step(
     if dt > 0 and len(prior):
         F, Q = cv_model(dt, params.accel_noise_std * params.maneuver_scale)
         maneuver = (prior.x, prior.P, F, Q)
-        P_gate = np.array([F @ P @ F.T + Q for P in prior.P])
+        P_gate = np.einsum("ij,njk,lk->nil", F, prior.P, F) + Q
     pairs, lost, new = associate(state, z, R, params.gate_chi2, P_gate)
     state = update_tracks(state, pairs, z, R, maneuver, params.maneuver_chi2)
     if pairs:
