@@ -35,6 +35,7 @@ __all__ = [
     "RECORDING_FPS",
     "ScanPointsVisualizer",
     "add_world_visualization",
+    "look_at_room",
     "make_meshcat",
     "save_recording",
     "start_recording",
@@ -144,6 +145,17 @@ class ScanPointsVisualizer(LeafSystem):
         state.get_mutable_abstract_state(int(self._drawn)).set_value(self._classes(truth))
 
 
+def look_at_room(meshcat: Meshcat, bounds: list[float]) -> None:
+    """Point the camera at the room's centre from above its south side, the whole room in view."""
+    x0, y0, x1, y1 = bounds
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    size = max(x1 - x0, y1 - y0)
+    meshcat.SetCameraPose(
+        camera_in_world=np.array([cx, y0 - 0.55 * size, 0.85 * size]),
+        target_in_world=np.array([cx, cy, 0.0]),
+    )
+
+
 def add_world_visualization(
     builder: DiagramBuilder,
     world,
@@ -165,6 +177,7 @@ def add_world_visualization(
     """
     params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=publish_period)
     visualizer = MeshcatVisualizer.AddToBuilder(builder, world.scene_graph, meshcat, params)
+    look_at_room(meshcat, world.scenario.world.bounds)
     if lidar is not None:
         lidar_params = world.scenario.params.lidar
         points = builder.AddNamedSystem(
