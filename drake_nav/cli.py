@@ -4,6 +4,7 @@ Commands:
     check SCENARIO   validate a scenario and print a summary
     list             list the built-in scenarios
     world SCENARIO   drive the robot open loop with a constant command; print the final pose
+    plan SCENARIO    plan once on the scenario's static geometry (paper Algorithm 1)
 
 SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
 status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
@@ -145,6 +146,41 @@ def _cmd_world(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from drake_nav.planning import plan_on_scenario, plot_plan
+
+    scenario = load_scenario(args.scenario)
+    if args.seed < 0:
+        raise ConfigError(None, "--seed", args.seed, "must be >= 0")
+    plot = _output_file("--plot", args.plot, ".png") if args.plot else None
+    report = plan_on_scenario(scenario, seed=args.seed)
+    if plot:
+        plot_plan(report, scenario, plot)
+    info = report.summary()
+    if args.json:
+        print(json.dumps(info))
+        return EXIT_OK
+    print(f"scenario      {scenario.name}: status {report.status} {report.result.reason}".rstrip())
+    print(f"planning time {info['planning_time_s'] * 1e3:.1f} ms", end="")
+    if info["first_path_time_s"] is not None:
+        print(f" (first path after {info['first_path_time_s'] * 1e3:.1f} ms)")
+    else:
+        print()
+    if report.status == "ok":
+        print(
+            f"path length   {info['path_length']:.3f} m smoothed, "
+            f"{info['raw_path_length']:.3f} m raw "
+            f"(straight line {scenario.start_goal_distance:.3f} m)"
+        )
+        print(
+            f"clearance     {info['min_clearance']:.3f} m (centre to nearest surface, 1 cm "
+            f"samples); max curvature {info['max_curvature']:.2f} 1/m"
+        )
+    if plot:
+        print(f"plot          {plot}")
+    return EXIT_OK
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     for name in builtin_scenario_names():
         print(name)
@@ -198,6 +234,23 @@ def build_parser() -> argparse.ArgumentParser:
         "(and record, with --record)",
     )
     p.set_defaults(func=_cmd_world)
+    p = sub.add_parser(
+        "plan",
+        help="plan once on the scenario's known static geometry",
+        description="Plan a path from the robot's start to its goal on the scenario's walls, "
+        "boxes and cylinders with the paper's informed RRT* and spline (Algorithm 1), and "
+        "print planning time, path length, clearance and curvature.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
+    p.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    p.add_argument("--plot", metavar="FILE.png", help="draw the trees, ellipse and paths")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object: status, planning_time_s, first_path_time_s, path_length, "
+        "raw_path_length, min_clearance, max_curvature (and reason)",
+    )
+    p.set_defaults(func=_cmd_plan)
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",

@@ -1,0 +1,534 @@
+"""The paper's path generator (Algorithm 1): informed RRT* with clearance and turn checks,
+then a parametric spline. Pure numpy/scipy.
+
+Steps (one function each):
+
+1. :class:`ClearanceMap` — distance (m) from any point to the nearest occupied cell, from an
+   occupancy grid (``scipy.ndimage.distance_transform_edt``); conservative by one cell.
+2. :func:`reachable` — a flood fill of the cells with enough clearance: a goal walled off is
+   ``no_path`` at once, never a long search.
+3. :func:`rrt_star` — RRT* over a sampler with the paper's extra checks: a new node A joins
+   parent B only if segment AB keeps clearance > dis_th and the turn
+   ``|wrap(angle(AB) - angle(BC))| < angle_th`` (C the parent of B; at the root, the robot's
+   yaw); the same checks hold when rewiring, for the rewired node's children too. The node
+   budget is a count, never seconds, so a seed fixes the tree.
+4. :func:`sample_ellipse` — uniform samples *inside* the informed ellipse with foci start and
+   goal (the paper writes ``x0^2 + y0^2 = 1``, the boundary; the disc is sampled with
+   ``r = sqrt(U)``), transformed by Algorithm 1's matrix.
+5. :func:`plan_path` — the first, low-density pass over a box around start and goal gives
+   ``c_best`` (widened and densified if it finds nothing); then the informed pass with
+   ``pi a b * density`` nodes; the goal is connected with the same checks.
+6. :func:`smooth_path` — a parametric smoothing spline (``scipy.interpolate.splprep``) that
+   keeps the clearance and a curvature <= kappa_max, falling back to less smoothing; resampled
+   at fixed spacing with heading, curvature and arc length.
+"""
+
+import dataclasses as dc
+import itertools
+import time
+
+import numpy as np
+from scipy import interpolate, ndimage
+
+from drake_nav.algorithms.kinematics import wrap_angle
+
+__all__ = [
+    "ClearanceMap",
+    "PlanResult",
+    "Tree",
+    "plan_path",
+    "rasterize",
+    "reachable",
+    "rrt_star",
+    "sample_ellipse",
+    "smooth_path",
+]
+
+
+@dc.dataclass(frozen=True)
+class ClearanceMap:
+    """Distance to the nearest obstacle over a grid (rows y, columns x).
+
+    ``clearance(p)`` is the distance from p's cell centre to the nearest occupied cell centre,
+    less 1.25 cells (p is within 0.71 cells of its centre, and an occupied cell's centre within
+    half a cell of the surface): never more than the true distance to the obstacle's surface.
+    Points outside the grid have clearance 0.
+    """
+
+    origin: np.ndarray  # (2,) m
+    resolution: float  # m
+    distance: np.ndarray  # (H, W) m, cell centre to nearest occupied cell centre
+
+    @classmethod
+    def from_occupancy(cls, occupied: np.ndarray, origin, resolution: float) -> "ClearanceMap":
+        occ = np.asarray(occupied, bool)
+        if not occ.any():
+            dist = np.full(occ.shape, np.inf)
+        else:
+            dist = ndimage.distance_transform_edt(~occ) * resolution
+        return cls(np.asarray(origin, float), float(resolution), dist)
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        p = np.atleast_2d(np.asarray(points, float))
+        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
+        h, w = self.distance.shape
+        inside = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)
+        out = np.zeros(len(p))
+        out[inside] = self.distance[ij[inside, 1], ij[inside, 0]] - 1.25 * self.resolution
+        return np.maximum(out, 0.0)
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray, threshold) -> np.ndarray:
+        """(M,) bool: segments a[i] -> b[i] keep clearance > threshold (every half cell)."""
+        a, b = np.atleast_2d(a), np.atleast_2d(b)
+        length = np.linalg.norm(b - a, axis=1)
+        n = np.maximum(np.ceil(length / (0.5 * self.resolution)).astype(np.int64), 1)
+        steps = int(n.max())
+        t = np.linspace(0.0, 1.0, steps + 1)
+        pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
+        clear = self.clearance(pts.reshape(-1, 2)).reshape(len(a), steps + 1)
+        th = np.broadcast_to(np.asarray(threshold, float), (len(a),))
+        return np.all(clear > th[:, None], axis=1)
+
+
+def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
+    """A clearance map from a signed distance function (N, 2) -> (N,) over bounds + margin.
+
+    Cells whose centre is within half a cell of an obstacle (distance <= resolution / 2) are
+    occupied.
+    """
+    x0, y0, x1, y1 = bounds
+    origin = np.array([x0 - margin, y0 - margin])
+    cols = int(np.ceil((x1 - x0 + 2 * margin) / resolution))
+    rows = int(np.ceil((y1 - y0 + 2 * margin) / resolution))
+    xs = origin[0] + (np.arange(cols) + 0.5) * resolution
+    ys = origin[1] + (np.arange(rows) + 0.5) * resolution
+    X, Y = np.meshgrid(xs, ys)
+    d = np.asarray(distance_fn(np.column_stack([X.ravel(), Y.ravel()]))).reshape(rows, cols)
+    return ClearanceMap.from_occupancy(d <= resolution / 2, origin, resolution)
+
+
+def reachable(cmap: ClearanceMap, start: np.ndarray, goal: np.ndarray, threshold: float) -> bool:
+    """Whether start and goal lie in one connected region of cells with clearance > threshold."""
+    free = cmap.distance - 1.25 * cmap.resolution > threshold
+    labels, _ = ndimage.label(free)
+    ij = np.floor((np.array([start, goal]) - cmap.origin) / cmap.resolution).astype(int)
+    h, w = free.shape
+    if np.any(ij < 0) or np.any(ij[:, 0] >= w) or np.any(ij[:, 1] >= h):
+        return False
+    a, b = labels[ij[0, 1], ij[0, 0]], labels[ij[1, 1], ij[1, 0]]
+    return bool(a and a == b)
+
+
+def sample_ellipse(
+    rng: np.random.Generator, start: np.ndarray, goal: np.ndarray, c_best: float, n: int
+) -> np.ndarray:
+    """n points uniform inside the informed ellipse (paper Algorithm 1).
+
+    [x y]^T = R(start->goal) diag(c_best / 2, sqrt(c_best^2 - c_min^2) / 2) [x0 y0]^T + centre,
+    with (x0, y0) uniform in the unit disc (r = sqrt(U), angle 2 pi U).
+    """
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    d = goal - start
+    c_min = float(np.linalg.norm(d))
+    c_best = max(float(c_best), c_min)
+    u = d / c_min if c_min > 1e-12 else np.array([1.0, 0.0])
+    R = np.array([[u[0], -u[1]], [u[1], u[0]]])
+    L = np.diag([c_best / 2.0, np.sqrt(max(c_best**2 - c_min**2, 0.0)) / 2.0])
+    r = np.sqrt(rng.uniform(0.0, 1.0, n))
+    th = rng.uniform(0.0, 2 * np.pi, n)
+    disc = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    return disc @ (R @ L).T + (start + goal) / 2.0
+
+
+@dc.dataclass
+class Tree:
+    """An RRT* tree: node positions, parents, costs (path length) and incoming headings."""
+
+    nodes: np.ndarray  # (N, 2)
+    parent: np.ndarray  # (N,) int, -1 for the root
+    cost: np.ndarray  # (N,) m
+    heading: np.ndarray  # (N,) rad, angle of the edge parent -> node (root: robot yaw)
+    n: int = 1
+
+    @classmethod
+    def rooted(cls, start: np.ndarray, yaw: float, capacity: int) -> "Tree":
+        nodes = np.zeros((capacity + 2, 2))
+        nodes[0] = start
+        parent = np.full(capacity + 2, -1, np.int64)
+        cost = np.zeros(capacity + 2)
+        heading = np.zeros(capacity + 2)
+        heading[0] = yaw
+        return cls(nodes, parent, cost, heading, 1)
+
+    def path_to(self, k: int) -> np.ndarray:
+        out = []
+        while k >= 0:
+            out.append(self.nodes[k])
+            k = int(self.parent[k])
+        return np.array(out[::-1])
+
+    def children(self, k: int) -> np.ndarray:
+        return np.flatnonzero(self.parent[: self.n] == k)
+
+
+def _turn_ok(heading_in: np.ndarray, heading_out: np.ndarray, angle_th: float) -> np.ndarray:
+    return np.abs(wrap_angle(np.asarray(heading_out) - np.asarray(heading_in))) < angle_th
+
+
+def rrt_star(
+    start_pose: np.ndarray,
+    goal: np.ndarray,
+    cmap: ClearanceMap,
+    sampler,
+    budget: int,
+    *,
+    max_edge: float,
+    dis_th: float,
+    angle_th: float,
+    end_threshold: tuple[float, float] | None = None,
+    max_attempts: int | None = None,
+) -> tuple[Tree, int]:
+    """Grow an RRT* tree of ``budget`` nodes from the start pose; connect the goal.
+
+    Args:
+        start_pose: [x, y, yaw] of the robot.
+        goal: (2,) m.
+        cmap: the clearance map.
+        sampler: callable(n) -> (n, 2) samples (drawn in batches).
+        budget: number of nodes to add (the paper's area x density).
+        max_edge: m, the largest edge (new nodes are moved within it of their nearest node;
+            parents and rewiring use the nodes within it).
+        dis_th: m, clearance every edge keeps (robot radius + margin).
+        angle_th: rad, the largest turn between consecutive edges.
+        end_threshold: (start, goal) clearance thresholds for the edges that touch them (a
+            robot parked near a wall may leave it), default dis_th.
+        max_attempts: cap on samples drawn (default 20 x budget): never a hang.
+
+    Returns:
+        the tree and the index of the goal node (-1 if the goal could not be connected).
+    """
+    start = np.asarray(start_pose[:2], float)
+    goal = np.asarray(goal, float)
+    th_start, th_goal = end_threshold or (dis_th, dis_th)
+    tree = Tree.rooted(start, float(start_pose[2]), budget)
+    attempts = 0
+    max_attempts = max_attempts or 20 * budget
+    batch = np.zeros((0, 2))
+    while tree.n - 1 < budget and attempts < max_attempts:
+        if len(batch) == 0:
+            batch = sampler(min(256, max_attempts - attempts))
+        x_rand, batch = batch[0], batch[1:]
+        attempts += 1
+        nodes = tree.nodes[: tree.n]
+        d = np.linalg.norm(nodes - x_rand, axis=1)
+        nearest = int(np.argmin(d))
+        if d[nearest] < 1e-9:
+            continue
+        a = nodes[nearest] + (x_rand - nodes[nearest]) * min(1.0, max_edge / d[nearest])
+        dist = np.linalg.norm(nodes - a, axis=1)
+        near = np.flatnonzero(dist <= max_edge + 1e-9)
+        if len(near) == 0:
+            continue
+        vec = a - nodes[near]
+        ang = np.arctan2(vec[:, 1], vec[:, 0])
+        ok = _turn_ok(tree.heading[near], ang, angle_th)
+        if not ok.any():
+            continue
+        cand = near[ok]
+        thr = np.where(cand == 0, th_start, dis_th)
+        free = cmap.segments_free(nodes[cand], np.repeat(a[None], len(cand), 0), thr)
+        if not free.any():
+            continue
+        cand, cand_ang = cand[free], ang[ok][free]
+        total = tree.cost[cand] + dist[cand]
+        j = int(np.argmin(total))
+        k = tree.n
+        tree.nodes[k], tree.parent[k] = a, cand[j]
+        tree.cost[k], tree.heading[k] = total[j], cand_ang[j]
+        tree.n += 1
+        _rewire(tree, k, near, dist, cmap, dis_th, angle_th)
+    # Connect the goal with the same checks.
+    nodes = tree.nodes[: tree.n]
+    dist = np.linalg.norm(nodes - goal, axis=1)
+    near = np.flatnonzero(dist <= max_edge + 1e-9)
+    goal_index = -1
+    if len(near):
+        vec = goal - nodes[near]
+        ang = np.arctan2(vec[:, 1], vec[:, 0])
+        ok = _turn_ok(tree.heading[near], ang, angle_th) & (dist[near] > 1e-9)
+        cand, cand_ang = near[ok], ang[ok]
+        if len(cand):
+            free = cmap.segments_free(nodes[cand], np.repeat(goal[None], len(cand), 0), th_goal)
+            cand, cand_ang = cand[free], cand_ang[free]
+        if len(cand):
+            total = tree.cost[cand] + dist[cand]
+            j = int(np.argmin(total))
+            goal_index = tree.n
+            tree.nodes[goal_index], tree.parent[goal_index] = goal, cand[j]
+            tree.cost[goal_index], tree.heading[goal_index] = total[j], cand_ang[j]
+            tree.n += 1
+    return tree, goal_index
+
+
+def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th, angle_th):
+    """Make new node k the parent of near nodes it shortens, keeping every check."""
+    a = tree.nodes[k]
+    for x in near:
+        if x == tree.parent[k] or x == 0:
+            continue
+        new_cost = tree.cost[k] + dist[x]
+        if new_cost >= tree.cost[x] - 1e-9:
+            continue
+        v = tree.nodes[x] - a
+        ang = float(np.arctan2(v[1], v[0]))
+        if not _turn_ok(tree.heading[k], ang, angle_th):
+            continue
+        kids = tree.children(int(x))
+        if len(kids) and not np.all(_turn_ok(ang, tree.heading[kids], angle_th)):
+            continue
+        if not cmap.segments_free(a, tree.nodes[x], dis_th)[0]:
+            continue
+        delta = tree.cost[x] - new_cost
+        tree.parent[x], tree.heading[x] = k, ang
+        # Lower the cost of x and all its descendants.
+        stack = [int(x)]
+        while stack:
+            y = stack.pop()
+            tree.cost[y] -= delta
+            stack.extend(tree.children(y).tolist())
+
+
+@dc.dataclass
+class PlanResult:
+    """What :func:`plan_path` produced."""
+
+    status: str  # ok, no_path, start_in_obstacle, goal_in_obstacle
+    reason: str
+    raw: np.ndarray  # (K, 2) the tree's path (empty unless ok)
+    smooth: dict | None  # x, y, theta, curvature, s arrays (None unless ok)
+    trees: list  # the trees of every pass, for plots
+    c_best: float  # m, cost of the first pass's path (inf if none)
+    ellipse: tuple | None  # (centre, a, b, angle) of the informed ellipse
+    nodes_used: int  # nodes added over all passes
+    first_path_time: float | None = None  # s of wall time until the first pass found a path
+
+
+def plan_path(
+    start_pose: np.ndarray,
+    goal: np.ndarray,
+    cmap: ClearanceMap,
+    params,
+    *,
+    robot_radius: float,
+    kappa_max: float,
+    rng: np.random.Generator,
+    bounds: np.ndarray | None = None,
+) -> PlanResult:
+    """Algorithm 1: a low-density RRT* for c_best, the informed pass, the spline.
+
+    Args:
+        start_pose: [x, y, yaw].
+        goal: (2,).
+        cmap: clearance map of the static obstacles.
+        params: PlannerParams (densities nodes/m^2, max_edge m, margin m, angle deg, caps).
+        robot_radius: m; dis_th = robot_radius + params.clearance_margin.
+        kappa_max: 1/m, curvature bound of the smoothed path (w_max / v_cruise).
+        rng: the planner's random stream.
+        bounds: [x_min, y_min, x_max, y_max] sampling is kept within (default: the map's).
+    """
+    start = np.asarray(start_pose[:2], float)
+    goal = np.asarray(goal, float)
+    dis_th = robot_radius + params.clearance_margin
+    angle_th = np.deg2rad(params.angle_th_deg)
+    h, w = cmap.distance.shape
+    if bounds is None:
+        far = cmap.origin + np.array([w, h]) * cmap.resolution
+        bounds = np.array([*cmap.origin, *far])
+    lo, hi = np.asarray(bounds[:2], float), np.asarray(bounds[2:], float)
+    c_start = float(cmap.clearance(start)[0])
+    c_goal = float(cmap.clearance(goal)[0])
+    empty = PlanResult("", "", np.zeros((0, 2)), None, [], np.inf, None, 0)
+    if c_start < robot_radius:
+        return dc.replace(
+            empty,
+            status="start_in_obstacle",
+            reason=f"start clearance {c_start:.2f} m < robot radius {robot_radius} m",
+        )
+    if c_goal < robot_radius:
+        return dc.replace(
+            empty,
+            status="goal_in_obstacle",
+            reason=f"goal clearance {c_goal:.2f} m < robot radius {robot_radius} m",
+        )
+    ends = (min(dis_th, c_start - 1e-3), min(dis_th, c_goal - 1e-3))
+    if not reachable(cmap, start, goal, min(ends)):
+        return dc.replace(
+            empty, status="no_path", reason="the goal is not connected to the start in free space"
+        )
+    common = dict(max_edge=params.max_edge, dis_th=dis_th, angle_th=angle_th, end_threshold=ends)
+    clock = time.perf_counter()
+    trees, used = [], 0
+    # Pass 1: low density over a box around start and goal, widened and densified if needed.
+    margin, density = max(1.5, 2 * params.max_edge), params.first_density
+    best = None
+    for _ in range(4):
+        box_lo = np.maximum(np.minimum(start, goal) - margin, lo)
+        box_hi = np.minimum(np.maximum(start, goal) + margin, hi)
+        area = float(np.prod(box_hi - box_lo))
+        budget = int(min(params.max_nodes, max(20, np.ceil(area * density))))
+        tree, g = rrt_star(
+            start_pose,
+            goal,
+            cmap,
+            lambda n, a=box_lo, b=box_hi: rng.uniform(a, b, (n, 2)),
+            budget,
+            **common,
+        )
+        trees.append(tree)
+        used += tree.n
+        if g >= 0:
+            best = (tree, g)
+            break
+        margin, density = 2 * margin, 2 * density
+    if best is None:
+        return dc.replace(
+            empty,
+            status="no_path",
+            trees=trees,
+            nodes_used=used,
+            reason="the low-density pass found no path after widening",
+        )
+    first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
+    c_best = float(best[0].cost[best[1]])
+    c_min = float(np.linalg.norm(goal - start))
+    # Pass 2: informed, inside the ellipse (foci start and goal).
+    a = c_best / 2.0
+    b = np.sqrt(max(c_best**2 - c_min**2, 0.0)) / 2.0
+    budget = int(min(params.max_nodes, max(20, np.ceil(np.pi * a * b * params.density))))
+
+    def informed(n):
+        pts = sample_ellipse(rng, start, goal, c_best, n)
+        return np.clip(pts, lo, hi)
+
+    tree2, g2 = rrt_star(start_pose, goal, cmap, informed, budget, **common)
+    trees.append(tree2)
+    used += tree2.n
+    if g2 >= 0 and tree2.cost[g2] <= c_best:
+        best = (tree2, g2)
+    raw = best[0].path_to(best[1])
+    angle = float(np.arctan2(goal[1] - start[1], goal[0] - start[0]))
+    ellipse = ((start + goal) / 2.0, a, b, angle)
+    smooth = smooth_path(raw, cmap, dis_th, kappa_max, params.path_spacing, ends)
+    if smooth is None:
+        return PlanResult(
+            "no_path",
+            "no spline kept the clearance and curvature bounds",
+            raw,
+            None,
+            trees,
+            c_best,
+            ellipse,
+            used,
+            first_time,
+        )
+    return PlanResult("ok", "", raw, smooth, trees, c_best, ellipse, used, first_time)
+
+
+def _resample(tck, length_hint: float, spacing: float, u_max: float = 1.0):
+    """Dense evaluation of a spline, then resampling at fixed arc-length spacing."""
+    n_dense = max(int(np.ceil(length_hint / 0.005)), 50)
+    u = np.linspace(0.0, u_max, n_dense)
+    x, y = interpolate.splev(u, tck)
+    seg = np.hypot(np.diff(x), np.diff(y))
+    s_dense = np.concatenate([[0.0], np.cumsum(seg)])
+    total = s_dense[-1]
+    n = max(int(np.ceil(total / spacing)), 1)
+    s = np.linspace(0.0, total, n + 1)
+    uu = np.interp(s, s_dense, u)
+    x, y = interpolate.splev(uu, tck)
+    dx, dy = interpolate.splev(uu, tck, der=1)
+    ddx, ddy = interpolate.splev(uu, tck, der=2)
+    speed = np.maximum(np.hypot(dx, dy), 1e-12)
+    curvature = (dx * ddy - dy * ddx) / speed**3
+    theta = np.arctan2(dy, dx)
+    return dict(x=np.asarray(x), y=np.asarray(y), theta=theta, curvature=curvature, s=s)
+
+
+def smooth_path(
+    raw: np.ndarray,
+    cmap: ClearanceMap,
+    dis_th: float,
+    kappa_max: float,
+    spacing: float,
+    end_threshold: tuple[float, float] | None = None,
+) -> dict | None:
+    """A smoothing spline through the raw path that keeps clearance and curvature.
+
+    Tries ``scipy.interpolate.splprep`` with decreasing smoothing (from a fit that may stray
+    a few centimetres from the raw path down to one through every node); the first spline whose
+    samples (every 1 cm) keep clearance > dis_th (end_threshold near the ends) and
+    |curvature| <= kappa_max wins. Returns x, y, theta, curvature, s at ``spacing``, or None.
+    """
+    pts = np.asarray(raw, float)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-6])
+    pts = pts[keep]
+    if len(pts) < 2:
+        return None
+    length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    if len(pts) == 2:
+        n = max(int(np.ceil(length / spacing)), 1)
+        t = np.linspace(0, 1, n + 1)
+        xy = pts[0] + (pts[1] - pts[0]) * t[:, None]
+        ang = np.arctan2(*(pts[1] - pts[0])[::-1])
+        out = dict(
+            x=xy[:, 0],
+            y=xy[:, 1],
+            theta=np.full(n + 1, ang),
+            curvature=np.zeros(n + 1),
+            s=t * length,
+        )
+        return out if _path_ok(out, cmap, dis_th, kappa_max, end_threshold) else None
+    # Densify long edges so the spline cannot bulge between far-apart nodes.
+    dense = [pts[0]]
+    for p, q in itertools.pairwise(pts):
+        m = max(int(np.ceil(np.linalg.norm(q - p) / 0.2)), 1)
+        dense.extend(p + (q - p) * (i / m) for i in range(1, m + 1))
+    dense = np.array(dense)
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    u = chord / chord[-1]
+    k = min(3, len(dense) - 1)
+    for tol in (0.08, 0.05, 0.03, 0.015, 0.0):  # m, RMS deviation allowed from the raw path
+        try:
+            tck, _ = interpolate.splprep(
+                [dense[:, 0], dense[:, 1]], u=u, k=k, s=len(dense) * tol**2
+            )
+        except (ValueError, TypeError):
+            continue
+        out = _resample(tck, length, spacing)
+        # Pin the ends exactly on start and goal.
+        out["x"][0], out["y"][0] = pts[0]
+        out["x"][-1], out["y"][-1] = pts[-1]
+        if _path_ok(out, cmap, dis_th, kappa_max, end_threshold, tck=tck, length=length):
+            return out
+    return None
+
+
+def _path_ok(path, cmap, dis_th, kappa_max, end_threshold, tck=None, length=None) -> bool:
+    if np.max(np.abs(path["curvature"])) > kappa_max:
+        return False
+    if tck is not None:
+        fine = _resample(tck, length, 0.01)
+        xy = np.column_stack([fine["x"], fine["y"]])
+        s = fine["s"]
+        if np.max(np.abs(fine["curvature"])) > kappa_max:
+            return False
+    else:
+        xy = np.column_stack([path["x"], path["y"]])
+        s = path["s"]
+    th = np.full(len(xy), dis_th)
+    if end_threshold is not None:
+        # Near start and goal the threshold relaxes to what those points have.
+        total = s[-1]
+        th = np.where(s < 0.5, np.minimum(th, end_threshold[0]), th)
+        th = np.where(s > total - 0.5, np.minimum(th, end_threshold[1]), th)
+    return bool(np.all(cmap.clearance(xy) > th))

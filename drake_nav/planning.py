@@ -1,0 +1,158 @@
+"""Planning on a scenario's known static geometry: what ``drake-nav plan`` does.
+
+``plan_on_scenario`` rasterises the scenario's walls, boxes and cylinders (5 cm cells), plans
+with the paper's Algorithm 1 from the robot's start to its goal, and measures the result against
+the exact geometry: the smoothed path's clearance is checked analytically every 1 cm.
+``plot_plan`` draws the paper's Fig. 3: the trees, the informed ellipse, the raw path and the
+spline.
+"""
+
+import dataclasses as dc
+import time
+
+import numpy as np
+
+from drake_nav.algorithms.rrt_star import PlanResult, plan_path, rasterize
+from drake_nav.scenario import Scenario, static_distance
+from drake_nav.seeding import rng_for
+
+__all__ = ["PlanReport", "plan_on_scenario", "plot_plan"]
+
+
+@dc.dataclass
+class PlanReport:
+    """A plan and its figures (the keys of ``drake-nav plan --json``)."""
+
+    result: PlanResult
+    status: str
+    planning_time_s: float
+    first_path_time_s: float | None
+    path_length: float | None  # m, of the smoothed path
+    raw_path_length: float | None  # m, of the tree's path
+    min_clearance: float | None  # m, from the spline (1 cm samples) to the nearest surface
+    max_curvature: float | None  # 1/m
+
+    def summary(self) -> dict:
+        keys = (
+            "status",
+            "planning_time_s",
+            "first_path_time_s",
+            "path_length",
+            "raw_path_length",
+            "min_clearance",
+            "max_curvature",
+        )
+        out = {k: getattr(self, k) for k in keys}
+        out["reason"] = self.result.reason
+        return out
+
+
+def plan_on_scenario(scenario: Scenario, seed: int = 0, resolution: float = 0.05) -> PlanReport:
+    """Plan once from the scenario's start to its goal on its known static geometry."""
+    p = scenario.params
+    cmap = rasterize(lambda pts: static_distance(scenario, pts), scenario.world.bounds, resolution)
+    rng = rng_for(seed + p.planner.seed, "planner", 0)
+    start = time.perf_counter()
+    result = plan_path(
+        np.array(scenario.robot.start, float),
+        np.array(scenario.robot.goal, float),
+        cmap,
+        p.planner,
+        robot_radius=p.platform.robot_radius,
+        kappa_max=p.platform.w_max / p.follower.v_cruise,
+        rng=rng,
+        bounds=np.array(scenario.world.bounds, float),
+    )
+    total = time.perf_counter() - start
+    if result.status != "ok":
+        return PlanReport(
+            result, result.status, total, result.first_path_time, None, None, None, None
+        )
+    sm = result.smooth
+    raw_len = float(np.sum(np.linalg.norm(np.diff(result.raw, axis=0), axis=1)))
+    fine = _fine_points(sm)
+    return PlanReport(
+        result,
+        "ok",
+        total,
+        result.first_path_time,
+        float(sm["s"][-1]),
+        raw_len,
+        float(np.min(static_distance(scenario, fine))),
+        float(np.max(np.abs(sm["curvature"]))),
+    )
+
+
+def _fine_points(smooth: dict, spacing: float = 0.01) -> np.ndarray:
+    s = np.arange(0.0, smooth["s"][-1], spacing)
+    return np.column_stack(
+        [np.interp(s, smooth["s"], smooth["x"]), np.interp(s, smooth["s"], smooth["y"])]
+    )
+
+
+def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
+    """Draw the trees, the informed ellipse, the raw path and the spline to a PNG (atomic)."""
+    import os
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Ellipse, Polygon
+
+    fig, ax = plt.subplots(figsize=(8, 6.5))
+    w = scenario.world
+    x0, y0, x1, y1 = w.bounds
+    if w.walls:
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=3)
+    for b in w.boxes:
+        c, s = np.cos(b.yaw), np.sin(b.yaw)
+        hx, hy = b.size[0] / 2, b.size[1] / 2
+        corners = (
+            np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]) @ np.array([[c, s], [-s, c]])
+            + b.center
+        )
+        ax.add_patch(Polygon(corners, color="0.55"))
+    for cyl in w.cylinders:
+        ax.add_patch(Circle(cyl.center, cyl.radius, color="0.55"))
+    r = report.result
+    for i, tree in enumerate(r.trees):
+        child = np.arange(1, tree.n)
+        seg = np.stack([tree.nodes[tree.parent[child]], tree.nodes[child]], axis=1)
+        colour = "0.8" if i < len(r.trees) - 1 else "tab:blue"
+        for a, b in seg:
+            ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=0.5, alpha=0.7)
+    if r.ellipse is not None:
+        centre, a, b, ang = r.ellipse
+        ax.add_patch(
+            Ellipse(
+                centre,
+                2 * a,
+                2 * b,
+                angle=np.rad2deg(ang),
+                fill=False,
+                ls="--",
+                color="tab:purple",
+                label="informed ellipse",
+            )
+        )
+    if len(r.raw):
+        ax.plot(r.raw[:, 0], r.raw[:, 1], "k.-", lw=1, ms=3, label="raw RRT* path")
+    if r.smooth is not None:
+        ax.plot(r.smooth["x"], r.smooth["y"], color="tab:red", lw=2, label="spline")
+    ax.plot(*scenario.robot.start[:2], "go", ms=8, label="start")
+    ax.plot(*scenario.robot.goal, "r*", ms=12, label="goal")
+    title = f"{scenario.name}: {report.status}"
+    if report.path_length is not None:
+        title += f", {report.path_length:.2f} m, {1e3 * report.planning_time_s:.0f} ms"
+    ax.set_title(title)
+    ax.set_aspect("equal")
+    ax.set_xlim(x0 - 0.3, x1 + 0.3)
+    ax.set_ylim(y0 - 0.3, y1 + 0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    out = Path(path)
+    tmp = out.with_name(out.name + ".tmp.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, out)

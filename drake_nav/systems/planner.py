@@ -1,0 +1,172 @@
+"""RRTStarPlanner: the paper's path generator as a Drake system."""
+
+import dataclasses as dc
+import time
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import Context, LeafSystem, State
+
+from drake_nav.algorithms.rrt_star import ClearanceMap, plan_path
+from drake_nav.messages import Path, StaticMap
+from drake_nav.params import PlannerParams
+from drake_nav.seeding import rng_for
+
+__all__ = ["PLANNER_OFFSET", "PlannerStats", "RRTStarPlanner", "path_from_plan"]
+
+PLANNER_OFFSET = 3e-3  # s after the scan (after clusterer and tracker)
+
+
+@dc.dataclass(frozen=True)
+class PlannerStats:
+    """Bookkeeping of the planner (its compute time is reported apart from the control cycle).
+
+    Attributes:
+        plans: number of plans made.
+        last_ms: wall time of the last plan (ms); reporting only, never used for decisions.
+        times_ms: wall time of every plan (ms).
+        reasons: why each plan was made ("first", "goal", "blocked", "strayed", "retry").
+        goal: the goal the current path leads to.
+    """
+
+    plans: int = 0
+    last_ms: float = 0.0
+    times_ms: tuple = ()
+    reasons: tuple = ()
+    goal: tuple = ()
+
+
+def path_from_plan(result, t: float) -> Path:
+    """The Path message of a PlanResult."""
+    if result.status != "ok":
+        return Path.failed(result.status, result.reason, t)
+    s = result.smooth
+    return Path(s["x"], s["y"], s["theta"], s["curvature"], s["s"], status="ok", t=t)
+
+
+def _distance_to_path(path: Path, p: np.ndarray) -> float:
+    xy = np.column_stack([path.x, path.y])
+    a, b = xy[:-1], xy[1:]
+    ab = b - a
+    t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
+
+
+class RRTStarPlanner(LeafSystem):
+    """Plans a smooth path from the robot to the goal on the static map (paper Algorithm 1).
+
+    Periodic at the scan rate (offset PLANNER_OFFSET after the scan). It plans once the first
+    static map exists, and replans when the goal changes, when newly mapped static cells come
+    within the robot radius + half the clearance margin of the path ahead, when the robot
+    strays more than ``replan_deviation`` from the path, or (after a failure) when the map has
+    changed. Each plan draws from ``rng_for(seed, "planner", plan number)``.
+
+    .. pydrake_system::
+
+        name: RRTStarPlanner
+        input_ports:
+        - static_map
+        - robot_pose
+        - goal
+        output_ports:
+        - path
+        - planner_stats
+
+    ``path``: :class:`~drake_nav.messages.Path` with status ``none`` before the first plan,
+    ``ok``, ``no_path`` (with reason), ``goal_in_obstacle`` or ``start_in_obstacle``.
+    ``planner_stats``: :class:`PlannerStats`.
+
+    Args:
+        params: PlannerParams (densities nodes/m^2, max_edge m, margins m, angle deg).
+        robot_radius: m.
+        kappa_max: 1/m, the curvature bound (w_max / v_cruise).
+        period: s, the update period.
+        seed: episode seed (>= 0), plus params.seed.
+        offset: s.
+    """
+
+    def __init__(
+        self,
+        params: PlannerParams,
+        robot_radius: float,
+        kappa_max: float,
+        period: float,
+        seed: int = 0,
+        offset: float = PLANNER_OFFSET,
+    ):
+        super().__init__()
+        self._params = params
+        self._radius = robot_radius
+        self._kappa = kappa_max
+        self._seed = int(seed) + int(params.seed)
+        empty_map = StaticMap(np.zeros(2), 1.0, np.zeros((1, 1)), t=-1.0)
+        self.DeclareAbstractInputPort("static_map", AbstractValue.Make(empty_map))
+        self.DeclareVectorInputPort("robot_pose", 3)
+        self.DeclareVectorInputPort("goal", 2)
+        self._path = self.DeclareAbstractState(AbstractValue.Make(Path.failed("none", t=-1.0)))
+        self._stats = self.DeclareAbstractState(AbstractValue.Make(PlannerStats()))
+        self._map_t = self.DeclareAbstractState(AbstractValue.Make(-1.0))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
+        self.DeclareStateOutputPort("path", self._path)
+        self.DeclareStateOutputPort("planner_stats", self._stats)
+
+    def _why(
+        self, path: Path, stats: PlannerStats, cmap: ClearanceMap, pose, goal, map_t, planned_map_t
+    ) -> str | None:
+        if path.status == "none":
+            return "first"
+        if tuple(goal) != stats.goal:
+            return "goal"
+        if path.status != "ok":
+            return "retry" if map_t > planned_map_t + 0.5 else None
+        if _distance_to_path(path, pose[:2]) > self._params.replan_deviation:
+            return "strayed"
+        xy = np.column_stack([path.x, path.y])
+        d = np.linalg.norm(xy - pose[:2], axis=1)
+        ahead = xy[int(np.argmin(d)) :]
+        if len(ahead) and np.min(cmap.clearance(ahead)) < (
+            self._radius + 0.5 * self._params.clearance_margin
+        ):
+            return "blocked"
+        return None
+
+    def _update(self, context: Context, state: State) -> None:
+        static_map: StaticMap = self.GetInputPort("static_map").Eval(context)
+        pose = self.GetInputPort("robot_pose").Eval(context)
+        goal = self.GetInputPort("goal").Eval(context)
+        if static_map.t < 0 or not (np.all(np.isfinite(pose)) and np.all(np.isfinite(goal))):
+            return
+        path: Path = context.get_abstract_state(int(self._path)).get_value()
+        stats: PlannerStats = context.get_abstract_state(int(self._stats)).get_value()
+        planned_map_t = context.get_abstract_state(int(self._map_t)).get_value()
+        cmap = ClearanceMap.from_occupancy(
+            static_map.occupied(), static_map.origin, static_map.resolution
+        )
+        reason = self._why(path, stats, cmap, pose, goal, static_map.t, planned_map_t)
+        if reason is None:
+            return
+        rng = rng_for(self._seed, "planner", stats.plans)
+        start = time.perf_counter()
+        result = plan_path(
+            pose,
+            goal,
+            cmap,
+            self._params,
+            robot_radius=self._radius,
+            kappa_max=self._kappa,
+            rng=rng,
+        )
+        ms = (time.perf_counter() - start) * 1e3
+        state.get_mutable_abstract_state(int(self._path)).set_value(
+            path_from_plan(result, context.get_time())
+        )
+        state.get_mutable_abstract_state(int(self._stats)).set_value(
+            PlannerStats(
+                stats.plans + 1,
+                ms,
+                (*stats.times_ms, ms),
+                (*stats.reasons, reason),
+                tuple(float(g) for g in goal),
+            )
+        )
+        state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
