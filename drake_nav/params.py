@@ -175,6 +175,7 @@ class PlannerParams(_Validated):
     density: float = num(8.0, gt=0.0)  # nodes/m^2 inside the informed ellipse (Fig. 3)
     first_density: float = num(1.0, gt=0.0)  # nodes/m^2 of the first, low-density RRT* pass
     max_edge: float = num(0.6, gt=0.0)  # m, largest distance between two nodes (Fig. 3)
+    goal_bias: float = num(0.1, ge=0.0, lt=1.0)  # fraction of first-pass samples at the goal
     clearance_margin: float = num(0.1, ge=0.0)  # m, dis_th = robot_radius + this
     angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
     rewire_radius: float = num(1.2, gt=0.0)  # m, neighbourhood searched while rewiring

@@ -36,11 +36,13 @@ __all__ = [
     "ClearanceMap",
     "PlanResult",
     "Tree",
+    "fillet_path",
     "plan_path",
     "rasterize",
     "reachable",
     "rrt_star",
     "sample_ellipse",
+    "shortcut_path",
     "smooth_path",
 ]
 
@@ -78,16 +80,27 @@ class ClearanceMap:
         return np.maximum(out, 0.0)
 
     def segments_free(self, a: np.ndarray, b: np.ndarray, threshold) -> np.ndarray:
-        """(M,) bool: segments a[i] -> b[i] keep clearance > threshold (every half cell)."""
+        """(M,) bool: segments a[i] -> b[i] keep clearance > threshold (every half cell).
+
+        Clearance is 1-Lipschitz, so a segment whose ends both clear the threshold by more
+        than half its length is free without sampling it (most segments in open space).
+        """
         a, b = np.atleast_2d(a), np.atleast_2d(b)
+        th = np.broadcast_to(np.asarray(threshold, float), (len(a),))
         length = np.linalg.norm(b - a, axis=1)
-        n = np.maximum(np.ceil(length / (0.5 * self.resolution)).astype(np.int64), 1)
-        steps = int(n.max())
+        ends = self.clearance(np.vstack([a, b]))
+        ca, cb = ends[: len(a)], ends[len(a) :]
+        out = np.minimum(ca, cb) - 0.5 * length > th
+        todo = np.flatnonzero(~out & (ca > th) & (cb > th))
+        if len(todo) == 0:
+            return out
+        a, b, th, length = a[todo], b[todo], th[todo], length[todo]
+        steps = int(max(np.ceil(length.max() / (0.5 * self.resolution)), 1))
         t = np.linspace(0.0, 1.0, steps + 1)
         pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
         clear = self.clearance(pts.reshape(-1, 2)).reshape(len(a), steps + 1)
-        th = np.broadcast_to(np.asarray(threshold, float), (len(a),))
-        return np.all(clear > th[:, None], axis=1)
+        out[todo] = np.all(clear > th[:, None], axis=1)
+        return out
 
 
 def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
@@ -376,14 +389,13 @@ def plan_path(
         box_hi = np.minimum(np.maximum(start, goal) + margin, hi)
         area = float(np.prod(box_hi - box_lo))
         budget = int(min(params.max_nodes, max(20, np.ceil(area * density))))
-        tree, g = rrt_star(
-            start_pose,
-            goal,
-            cmap,
-            lambda n, a=box_lo, b=box_hi: rng.uniform(a, b, (n, 2)),
-            budget,
-            **common,
-        )
+
+        def box_sampler(n, a=box_lo, b=box_hi):
+            pts = rng.uniform(a, b, (n, 2))
+            pts[rng.uniform(size=n) < params.goal_bias] = goal  # the first pass only
+            return pts
+
+        tree, g = rrt_star(start_pose, goal, cmap, box_sampler, budget, **common)
         trees.append(tree)
         used += tree.n
         if g >= 0:
@@ -418,7 +430,20 @@ def plan_path(
     raw = best[0].path_to(best[1])
     angle = float(np.arctan2(goal[1] - start[1], goal[0] - start[0]))
     ellipse = ((start + goal) / 2.0, a, b, angle)
-    smooth = smooth_path(raw, cmap, dis_th, kappa_max, params.path_spacing, ends)
+    # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
+    # obstacles at its threshold, and the spline or fillet needs room to round its corners.
+    short = shortcut_path(raw, float(start_pose[2]), cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
+    smooth = None
+    for candidate in (short, raw):
+        smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
+        if smooth is not None:
+            break
+    for candidate in (short, raw):  # the last resort: straight lines and circular fillets
+        if smooth is not None:
+            break
+        out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing)
+        if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
+            smooth = out
     if smooth is None:
         return PlanResult(
             "no_path",
@@ -432,6 +457,130 @@ def plan_path(
             first_time,
         )
     return PlanResult("ok", "", raw, smooth, trees, c_best, ellipse, used, first_time)
+
+
+def shortcut_path(
+    raw: np.ndarray,
+    yaw: float,
+    cmap: ClearanceMap,
+    dis_th: float,
+    angle_th: float,
+    end_threshold: tuple[float, float] | None = None,
+) -> np.ndarray:
+    """Greedy shortcutting of the tree's path under the same checks.
+
+    From each kept node, jump to the farthest later node whose segment keeps the clearance and
+    whose turns (into the segment, and out of it toward the next node) stay under angle_th; the
+    first turn is against the robot's yaw. The tree's few hundred nodes leave a zigzag that
+    this straightens before the spline (beyond the paper, which smooths the tree's path).
+    """
+    pts = np.asarray(raw, float)
+    if len(pts) <= 2:
+        return pts
+    th_start, th_goal = end_threshold or (dis_th, dis_th)
+    out = [pts[0]]
+    i, heading = 0, yaw
+    last = len(pts) - 1
+    while i < last:
+        chosen = i + 1
+        for j in range(last, i + 1, -1):
+            v = pts[j] - pts[i]
+            ang = float(np.arctan2(v[1], v[0]))
+            if abs(wrap_angle(ang - heading)) >= angle_th:
+                continue
+            if j < last:
+                w = pts[j + 1] - pts[j]
+                if abs(wrap_angle(np.arctan2(w[1], w[0]) - ang)) >= angle_th:
+                    continue
+            thr = th_start if i == 0 else (th_goal if j == last else dis_th)
+            if cmap.segments_free(pts[i], pts[j], thr)[0]:
+                chosen = j
+                break
+        v = pts[chosen] - pts[i]
+        heading = float(np.arctan2(v[1], v[0]))
+        out.append(pts[chosen])
+        i = chosen
+    return np.array(out)
+
+
+def fillet_path(pts: np.ndarray, radius: float, spacing: float) -> dict | None:
+    """The polyline with each corner replaced by a circular arc of ``radius`` (a fillet).
+
+    Curvature is 0 on the straights and 1 / radius on the arcs, so the curvature bound holds
+    by construction; the arc cuts inside each corner by ``radius (1 / cos(turn / 2) - 1)``.
+    Returns None when a fillet does not fit between its neighbours.
+    """
+    p = np.asarray(pts, float)
+    # Merge nodes closer than a fillet's reach (the tree's steered nodes can be very close).
+    merged = [p[0]]
+    for q in p[1:-1]:
+        if np.linalg.norm(q - merged[-1]) >= 2.5 * radius * np.tan(np.pi / 6):
+            merged.append(q)
+    merged.append(p[-1])
+    p = np.array(merged)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-6])
+    p = p[keep]
+    if len(p) < 2:
+        return None
+    pieces = []  # (kind, data): ("line", (a, b)) or ("arc", (centre, r, a0, a1))
+    cursor = p[0]
+    for i in range(1, len(p) - 1):
+        d_in, d_out = p[i] - p[i - 1], p[i + 1] - p[i]
+        u_in, u_out = d_in / np.linalg.norm(d_in), d_out / np.linalg.norm(d_out)
+        turn = float(wrap_angle(np.arctan2(u_out[1], u_out[0]) - np.arctan2(u_in[1], u_in[0])))
+        if abs(turn) < 1e-6:
+            continue
+        tangent = radius * np.tan(abs(turn) / 2)
+        if (
+            tangent > np.linalg.norm(p[i] - cursor) + 1e-9
+            or tangent > 0.5 * np.linalg.norm(d_out) + 1e-9
+        ):
+            return None
+        t_in, t_out = p[i] - u_in * tangent, p[i] + u_out * tangent
+        normal = np.array([-u_in[1], u_in[0]]) * np.sign(turn)
+        centre = t_in + normal * radius
+        a0 = np.arctan2(*(t_in - centre)[::-1])
+        pieces.append(("line", (cursor, t_in)))
+        pieces.append(("arc", (centre, radius, a0, turn)))
+        cursor = t_out
+    pieces.append(("line", (cursor, p[-1])))
+    xs, ys, th, kappa = [], [], [], []
+    for kind, data in pieces:
+        if kind == "line":
+            a, b = data
+            n = max(int(np.ceil(np.linalg.norm(b - a) / 0.005)), 1)
+            t = np.linspace(0, 1, n, endpoint=False)
+            xs.append(a[0] + (b[0] - a[0]) * t)
+            ys.append(a[1] + (b[1] - a[1]) * t)
+            th.append(np.full(n, np.arctan2(b[1] - a[1], b[0] - a[0])))
+            kappa.append(np.zeros(n))
+        else:
+            c, r, a0, turn = data
+            n = max(int(np.ceil(abs(turn) * r / 0.005)), 2)
+            ang = a0 + turn * np.linspace(0, 1, n, endpoint=False)
+            xs.append(c[0] + r * np.cos(ang))
+            ys.append(c[1] + r * np.sin(ang))
+            th.append(ang + np.sign(turn) * np.pi / 2)
+            kappa.append(np.full(n, np.sign(turn) / r))
+    x = np.concatenate([*xs, [p[-1, 0]]])
+    y = np.concatenate([*ys, [p[-1, 1]]])
+    theta = np.concatenate([*th, [th[-1][-1]]])
+    curv = np.concatenate([*kappa, [0.0]])
+    s_dense = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    n = max(int(np.ceil(s_dense[-1] / spacing)), 1)
+    s = np.linspace(0.0, s_dense[-1], n + 1)
+    idx = np.clip(np.searchsorted(s_dense, s), 0, len(x) - 1)
+    return dict(
+        x=np.interp(s, s_dense, x),
+        y=np.interp(s, s_dense, y),
+        theta=np.unwrap(theta)[idx] if len(theta) else theta,
+        curvature=curv[idx],
+        s=s,
+    )
+
+
+#: m of extra clearance the shortcut path keeps, so that smoothing can round its corners.
+SMOOTHING_ROOM = 0.05
 
 
 def _resample(tck, length_hint: float, spacing: float, u_max: float = 1.0):

@@ -1,0 +1,202 @@
+"""drake_nav's RRT* (paper Algorithm 1) against OMPL's InformedRRTstar, side by side.
+
+    pip install '.[bench]'        # OMPL (the `ompl` wheel on PyPI)
+    python benchmarks/planner_vs_ompl.py [--maps 5] [--ompl-time 0.25]
+
+Maps: 10 x 10 m, 15 random boxes, no walls, start (0.5, 0.5), goal (9.5, 9.5); clearance 0.3 m
+(drake_nav: robot radius 0.2 + margin 0.1), range / largest edge 0.6 m. OMPL's state validity
+is the exact clearance to the boxes; drake_nav plans on a 5 cm grid of them. Both paths are
+checked against the exact boxes every 1 cm. Prints per map: time to first path, total planning
+time, raw and smoothed lengths, clearance violations, max curvature; then the ratios to the
+targets (total <= 250 ms, smoothed length <= 1.03 x OMPL's after --ompl-time seconds).
+"""
+
+import argparse
+import dataclasses as dc
+import time
+
+import numpy as np
+
+from drake_nav.algorithms.rrt_star import plan_path, rasterize
+from drake_nav.params import PlannerParams
+from drake_nav.scenario import scenario_from_string, static_distance
+from drake_nav.seeding import rng_for
+
+CLEARANCE = 0.3
+ROBOT_RADIUS = 0.2
+START, GOAL = np.array([0.5, 0.5]), np.array([9.5, 9.5])
+
+
+def random_map(seed: int):
+    rng = np.random.default_rng(seed)
+    boxes = []
+    while len(boxes) < 15:
+        c = rng.uniform(1.0, 9.0, 2)
+        size = rng.uniform(0.4, 1.6, 2)
+        if min(np.linalg.norm(c - START), np.linalg.norm(c - GOAL)) < 1.5:
+            continue
+        boxes.append(
+            f"{{center: [{c[0]:.3f}, {c[1]:.3f}], size: [{size[0]:.3f}, "
+            f"{size[1]:.3f}], yaw: {rng.uniform(0, np.pi):.3f}}}"
+        )
+    text = (
+        f"world: {{bounds: [0, 0, 10, 10], walls: false, boxes: [{', '.join(boxes)}]}}\n"
+        "robot: {start: [0.5, 0.5, 0.785], goal: [9.5, 9.5]}\n"
+    )
+    return scenario_from_string(text, f"boxes{seed}")
+
+
+def path_length(xy: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
+
+
+def violations(scenario, xy: np.ndarray) -> int:
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    fine = np.arange(0.0, s[-1], 0.01)
+    pts = np.column_stack([np.interp(fine, s, xy[:, 0]), np.interp(fine, s, xy[:, 1])])
+    return int(np.sum(static_distance(scenario, pts) <= CLEARANCE))
+
+
+def run_ours(scenario, seed: int):
+    params = dc.replace(PlannerParams(), clearance_margin=CLEARANCE - ROBOT_RADIUS)
+    cmap = rasterize(lambda p: static_distance(scenario, p), [0, 0, 10, 10], 0.05, 0.5)
+    start = time.perf_counter()
+    r = plan_path(
+        np.array([*START, np.pi / 4]),
+        GOAL,
+        cmap,
+        params,
+        robot_radius=ROBOT_RADIUS,
+        kappa_max=np.pi / 0.8,
+        rng=rng_for(seed, "planner", 0),
+        bounds=np.array([0, 0, 10, 10.0]),
+    )
+    total = time.perf_counter() - start
+    if r.status != "ok":
+        return dict(status=r.status, total=total)
+    xy = np.column_stack([r.smooth["x"], r.smooth["y"]])
+    return dict(
+        status="ok",
+        first=r.first_path_time,
+        total=total,
+        raw=path_length(r.raw),
+        smooth=path_length(xy),
+        violations=violations(scenario, xy),
+        curvature=float(np.max(np.abs(r.smooth["curvature"]))),
+    )
+
+
+def run_ompl(scenario, budget_s: float):
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(10.0)
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+
+    # Exact clearance to the boxes in plain Python (a numpy call per state would be slower
+    # than OMPL itself): box frames precomputed.
+    boxes = [
+        (b.center[0], b.center[1], np.cos(b.yaw), np.sin(b.yaw), b.size[0] / 2, b.size[1] / 2)
+        for b in scenario.world.boxes
+    ]
+    c2 = CLEARANCE * CLEARANCE
+
+    def valid(state):
+        x, y = state[0], state[1]
+        for cx, cy, c, s, hx, hy in boxes:
+            dx, dy = x - cx, y - cy
+            qx = abs(c * dx + s * dy) - hx
+            qy = abs(-s * dx + c * dy) - hy
+            if qx < CLEARANCE and qy < CLEARANCE:
+                ox, oy = max(qx, 0.0), max(qy, 0.0)
+                if ox * ox + oy * oy <= c2:
+                    return False
+        return True
+
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(0.01 / space.getMaximumExtent())
+    start, goal = space.allocState(), space.allocState()
+    start[0], start[1] = START
+    goal[0], goal[1] = GOAL
+    ss.setStartAndGoalStates(start, goal)
+    objective = ob.PathLengthOptimizationObjective(si)
+    ss.setOptimizationObjective(objective)
+    planner = og.InformedRRTstar(si)
+    planner.setRange(0.6)
+    ss.setPlanner(planner)
+    ss.setup()
+    # Time to a first solution (stop at the first exact one), then the rest of the budget.
+    t0 = time.perf_counter()
+    pdef = ss.getProblemDefinition()
+    until_first = ob.plannerOrTerminationCondition(
+        ob.timedPlannerTerminationCondition(budget_s),
+        ob.exactSolnPlannerTerminationCondition(pdef),
+    )
+    ss.solve(until_first)
+    first = time.perf_counter() - t0 if ss.haveExactSolutionPath() else None
+    remaining = budget_s - (time.perf_counter() - t0)
+    if remaining > 0:
+        ss.solve(remaining)
+    if not ss.haveExactSolutionPath():
+        return dict(status="no_path")
+    path = ss.getSolutionPath()
+    xy = np.array(
+        [[path.getState(i)[0], path.getState(i)[1]] for i in range(path.getStateCount())]
+    )
+    return dict(
+        status="ok",
+        first=first,
+        total=budget_s,
+        length=path_length(xy),
+        violations=violations(scenario, xy),
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--maps", type=int, default=10)
+    parser.add_argument("--ompl-time", type=float, default=0.25, help="s given to OMPL")
+    args = parser.parse_args()
+    try:
+        import ompl  # noqa: F401
+    except ImportError:
+        raise SystemExit("OMPL is not installed: pip install '.[bench]'") from None
+    print(
+        f"{'map':>4} | {'ours first ms':>13} {'total ms':>8} {'raw m':>6} {'smooth m':>8} "
+        f"{'viol':>4} {'kappa':>5} | {'OMPL first ms':>13} {'length m':>8} {'viol':>4} | "
+        f"{'ratio':>5}"
+    )
+    ratios, totals = [], []
+    for k in range(args.maps):
+        scenario = random_map(k)
+        ours = run_ours(scenario, k)
+        theirs = run_ompl(scenario, args.ompl_time)
+        if ours["status"] != "ok" or theirs["status"] != "ok":
+            print(f"{k:>4} | ours {ours['status']}, OMPL {theirs['status']}")
+            continue
+        ratio = ours["smooth"] / theirs["length"]
+        ratios.append(ratio)
+        totals.append(ours["total"])
+        print(
+            f"{k:>4} | {ours['first'] * 1e3:13.1f} {ours['total'] * 1e3:8.1f} "
+            f"{ours['raw']:6.2f} {ours['smooth']:8.2f} {ours['violations']:4d} "
+            f"{ours['curvature']:5.2f} | {(theirs['first'] or np.nan) * 1e3:13.1f} "
+            f"{theirs['length']:8.2f} {theirs['violations']:4d} | {ratio:5.3f}"
+        )
+    if ratios:
+        print(
+            f"total planning: max {max(totals) * 1e3:.0f} ms (target <= 250 ms, ratio "
+            f"{max(totals) / 0.25:.2f}); smoothed / OMPL length: mean {np.mean(ratios):.3f}, "
+            f"max {max(ratios):.3f} (target <= 1.03)"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,301 @@
+"""RRTStarPlanner (paper Algorithm 1): geometry judged against the exact obstacles."""
+
+import json
+import time
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_nav import load_scenario, scenario_from_string
+from drake_nav.algorithms.kinematics import wrap_angle
+from drake_nav.algorithms.rrt_star import ClearanceMap, plan_path, rasterize, sample_ellipse
+from drake_nav.cli import main
+from drake_nav.messages import Path, StaticMap
+from drake_nav.params import Params
+from drake_nav.planning import plan_on_scenario
+from drake_nav.scenario import static_distance
+from drake_nav.seeding import rng_for
+from drake_nav.systems.planner import RRTStarPlanner
+
+P = Params()
+DIS_TH = P.platform.robot_radius + P.planner.clearance_margin
+KAPPA = P.platform.w_max / P.follower.v_cruise
+
+
+def check_bounds(report, scenario):
+    """Every returned path: clearance, turn and curvature bounds, from start to goal."""
+    r = report.result
+    sm = r.smooth
+    s = np.arange(0.0, sm["s"][-1], 0.01)
+    fine = np.column_stack([np.interp(s, sm["s"], sm["x"]), np.interp(s, sm["s"], sm["y"])])
+    clearance = static_distance(scenario, fine)
+    away = (s > 0.3) & (s < s[-1] - 0.3)  # the ends may sit nearer than dis_th (start, goal)
+    assert np.min(clearance[away]) > DIS_TH
+    assert np.min(clearance) > P.platform.robot_radius
+    assert np.max(np.abs(sm["curvature"])) <= KAPPA
+    headings = np.arctan2(*np.diff(r.raw, axis=0).T[::-1])
+    turns = wrap_angle(np.diff(np.concatenate([[scenario.robot.start[2]], headings])))
+    assert np.max(np.abs(turns)) < np.deg2rad(P.planner.angle_th_deg)
+    np.testing.assert_allclose([sm["x"][0], sm["y"][0]], scenario.robot.start[:2], atol=1e-9)
+    np.testing.assert_allclose([sm["x"][-1], sm["y"][-1]], scenario.robot.goal, atol=1e-9)
+    assert np.all(np.diff(sm["s"]) > 0)
+    assert np.allclose(np.diff(sm["s"]), P.planner.path_spacing, rtol=0.2)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_empty_room_is_nearly_straight(seed):
+    s = load_scenario("empty_room")
+    report = plan_on_scenario(s, seed=seed)
+    assert report.status == "ok"
+    assert report.path_length <= 1.05 * s.start_goal_distance
+    check_bounds(report, s)
+
+
+GAP = """
+world:
+  bounds: [0, 0, 10, 8]
+  walls: true
+  boxes:
+    - {center: [5.0, 2.25], size: [0.3, 4.5]}   # a wall from y = 0 to 4.5
+    - {center: [5.0, 7.0], size: [0.3, 2.0]}    # and from 6.0 to 8: the gap is y in [4.5, 6]
+robot: {start: [1.0, 2.0, 0.0], goal: [9.0, 2.0]}
+"""
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_wall_with_one_gap_goes_through_the_gap(seed):
+    s = scenario_from_string(GAP)
+    report = plan_on_scenario(s, seed=seed)
+    assert report.status == "ok", report.result.reason
+    sm = report.result.smooth
+    crossing = np.argmin(np.abs(sm["x"] - 5.0))
+    assert 4.5 + DIS_TH - 0.01 <= sm["y"][crossing] <= 6.0 - DIS_TH + 0.01
+    check_bounds(report, s)
+
+
+ENCLOSED = """
+world:
+  bounds: [0, 0, 10, 8]
+  walls: true
+  boxes:
+    - {center: [8.0, 5.2], size: [2.0, 0.2]}
+    - {center: [8.0, 2.8], size: [2.0, 0.2]}
+    - {center: [6.9, 4.0], size: [0.2, 2.6]}
+    - {center: [9.1, 4.0], size: [0.2, 2.6]}
+robot: {start: [1.0, 4.0, 0.0], goal: [8.0, 4.0]}
+"""
+
+
+def test_walled_off_goal_is_no_path_quickly():
+    start = time.perf_counter()
+    report = plan_on_scenario(scenario_from_string(ENCLOSED))
+    assert time.perf_counter() - start < 1.0
+    assert report.status == "no_path"
+    assert "not connected" in report.result.reason
+
+
+def test_start_or_goal_inside_an_obstacle():
+    s = load_scenario("empty_room")
+    cmap = rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05)
+    # A post under the goal and one under the start (drawn into the map only: a scenario
+    # file with these would not load).
+    occ = cmap.distance == 0
+    for xy in ([9.0, 4.0], [1.0, 4.0]):
+        ij = np.floor((np.array(xy) - cmap.origin) / cmap.resolution).astype(int)
+        occ[ij[1] - 2 : ij[1] + 3, ij[0] - 2 : ij[0] + 3] = True
+    blocked = ClearanceMap.from_occupancy(occ, cmap.origin, cmap.resolution)
+    kwargs = dict(robot_radius=0.177, kappa_max=KAPPA, rng=rng_for(0, "planner", 0))
+    start = time.perf_counter()
+    r = plan_path(np.array([1.0, 4.0, 0.0]), np.array([5.0, 4.0]), blocked, P.planner, **kwargs)
+    assert r.status == "start_in_obstacle"
+    r = plan_path(np.array([5.0, 4.0, 0.0]), np.array([9.0, 4.0]), blocked, P.planner, **kwargs)
+    assert r.status == "goal_in_obstacle"
+    assert time.perf_counter() - start < 1.0
+
+
+CLUTTER = """
+world:
+  bounds: [0, 0, 10, 8]
+  walls: true
+  boxes:
+    - {center: [3.0, 3.0], size: [1.0, 1.6], yaw: 0.3}
+    - {center: [3.2, 6.2], size: [0.8, 0.8]}
+    - {center: [6.0, 4.6], size: [1.4, 0.6], yaw: -0.5}
+    - {center: [7.4, 1.8], size: [0.6, 1.2]}
+  cylinders: [{center: [5.0, 2.0], radius: 0.4}, {center: [8.0, 6.0], radius: 0.3}]
+robot: {start: [1.0, 1.0, 0.5], goal: [9.0, 7.0]}
+"""
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_every_path_holds_its_bounds_in_clutter(seed):
+    s = scenario_from_string(CLUTTER)
+    report = plan_on_scenario(s, seed=seed)
+    assert report.status == "ok", report.result.reason
+    check_bounds(report, s)
+    assert report.planning_time_s < 1.0
+
+
+def test_same_seed_same_path():
+    s = scenario_from_string(CLUTTER)
+    a, b, c = (plan_on_scenario(s, seed=k) for k in (4, 4, 5))
+    np.testing.assert_array_equal(a.result.raw, b.result.raw)
+    np.testing.assert_array_equal(a.result.smooth["x"], b.result.smooth["x"])
+    assert not np.array_equal(a.result.raw, c.result.raw)
+
+
+def test_ellipse_samples_are_inside_and_fill_it():
+    rng = np.random.default_rng(0)
+    start, goal, c_best = np.array([1.0, 1.0]), np.array([5.0, 4.0]), 6.0
+    pts = sample_ellipse(rng, start, goal, c_best, 20000)
+    foci = np.linalg.norm(pts - start, axis=1) + np.linalg.norm(pts - goal, axis=1)
+    assert np.all(foci <= c_best + 1e-9)  # inside: the sum of distances to the foci <= c_best
+    # Uniform in area: the inner ellipse of half the area holds about half the samples.
+    c_min = 5.0
+    a, b = c_best / 2, np.sqrt(c_best**2 - c_min**2) / 2
+    centre = (start + goal) / 2
+    u = (goal - start) / c_min
+    local = np.column_stack([(pts - centre) @ u, (pts - centre) @ np.array([-u[1], u[0]])])
+    inner = (local[:, 0] / a) ** 2 + (local[:, 1] / b) ** 2 <= 0.5
+    assert np.mean(inner) == pytest.approx(0.5, abs=0.02)
+
+
+# --- system --------------------------------------------------------------------------------
+
+
+def map_of(scenario, extra=None) -> StaticMap:
+    cmap = rasterize(lambda p: static_distance(scenario, p), scenario.world.bounds, 0.05, 1.0)
+    occ = cmap.distance == 0
+    if extra is not None:
+        occ |= extra(cmap)
+    return StaticMap(cmap.origin, 0.05, np.where(occ, 3.0, -1.0), 0.5, t=0.0)
+
+
+def test_planner_system_plans_and_replans_when_blocked():
+    s = load_scenario("empty_room")
+    dut = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15, seed=0)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
+    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+    dut.GetInputPort("static_map").FixValue(context, map_of(s))
+    sim = Simulator(dut, context)
+    sim.AdvanceTo(0.01)
+    path: Path = dut.GetOutputPort("path").Eval(context)
+    assert path.status == "ok" and path.length <= 1.05 * 8.0
+    np.testing.assert_allclose([path.x[-1], path.y[-1]], s.robot.goal, atol=1e-9)
+    sim.AdvanceTo(0.5)  # nothing changed: no new plan
+    assert dut.GetOutputPort("planner_stats").Eval(context).plans == 1
+
+    def post(cmap):  # a newly mapped post right on the path at x = 5
+        X, Y = np.meshgrid(
+            cmap.origin[0] + (np.arange(cmap.distance.shape[1]) + 0.5) * 0.05,
+            cmap.origin[1] + (np.arange(cmap.distance.shape[0]) + 0.5) * 0.05,
+        )
+        return np.hypot(X - 5.0, Y - np.interp(5.0, path.x, path.y)) < 0.3
+
+    blocked = map_of(s, post)
+    blocked = StaticMap(blocked.origin, 0.05, blocked.log_odds, 0.5, t=0.5)
+    dut.GetInputPort("static_map").FixValue(context, blocked)
+    sim.AdvanceTo(0.6)
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    new: Path = dut.GetOutputPort("path").Eval(context)
+    assert stats.plans == 2 and stats.reasons == ("first", "blocked")
+    assert new.status == "ok", new.reason
+    y_at_post = np.interp(5.0, new.x, new.y)
+    old_y = np.interp(5.0, path.x, path.y)
+    assert abs(y_at_post - old_y) > 0.3 + DIS_TH - 0.05  # around the post
+    assert stats.last_ms > 0
+
+
+def test_planner_waits_for_a_map_and_ignores_a_nan_pose():
+    dut = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.array([np.nan, 1.0, 0.0]))
+    dut.GetInputPort("goal").FixValue(context, np.array([5.0, 5.0]))
+    dut.GetInputPort("static_map").FixValue(context, map_of(load_scenario("empty_room")))
+    Simulator(dut, context).AdvanceTo(0.2)
+    assert dut.GetOutputPort("path").Eval(context).status == "none"
+
+
+def test_planner_in_the_perception_diagram():
+    """Diagram: world + lidar + perception + planner on head_on; the path clears the truth."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from drake_nav.stack import add_perception
+    from drake_nav.systems.diff_drive import DiffDriveController
+    from drake_nav.systems.odometry import Odometry
+    from drake_nav.world import add_lidar, build_world
+
+    s = load_scenario("head_on")
+    builder = DiagramBuilder()
+    world = build_world(builder, s)
+    ctrl = builder.AddSystem(DiffDriveController(s.params.platform, world.wheel_actuator_names))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
+    builder.Connect(zero.get_output_port(), ctrl.GetInputPort("command"))
+    builder.Connect(ctrl.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
+    odo = builder.AddSystem(
+        Odometry(world.base_body.index(), s.params.odometry, np.array(s.robot.start))
+    )
+    builder.Connect(world.plant.get_body_poses_output_port(), odo.GetInputPort("body_poses"))
+    builder.Connect(
+        world.plant.get_body_spatial_velocities_output_port(),
+        odo.GetInputPort("body_spatial_velocities"),
+    )
+    lidar = add_lidar(builder, world)
+    clusterer, _ = add_perception(builder, world, lidar, odo)
+    planner = builder.AddSystem(RRTStarPlanner(s.params.planner, 0.177, KAPPA, 1 / 15))
+    goal = builder.AddSystem(ConstantVectorSource(np.array(s.robot.goal)))
+    builder.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
+    builder.Connect(odo.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
+    builder.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(0.5)
+    path = planner.GetOutputPort("path").Eval(planner.GetMyContextFromRoot(sim.get_context()))
+    assert path.status == "ok", path.reason
+    xy = np.column_stack([path.x, path.y])
+    assert np.min(static_distance(s, xy)) > 0.177
+    assert path.t == pytest.approx(0.0, abs=0.01)  # planned on the first scan's map
+
+
+# --- CLI -------------------------------------------------------------------------------------
+
+
+def test_cli_plan_json_and_plot(tmp_path, capsys):
+    plot = tmp_path / "plan.png"
+    assert main(["plan", "head_on", "--seed", "2", "--json", "--plot", str(plot)]) == 0
+    info = json.loads(capsys.readouterr().out)
+    for key in (
+        "status",
+        "planning_time_s",
+        "first_path_time_s",
+        "path_length",
+        "raw_path_length",
+        "min_clearance",
+        "max_curvature",
+    ):
+        assert key in info
+    assert info["status"] == "ok" and info["path_length"] <= info["raw_path_length"] + 1e-9
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--seed", "-3"], "--seed = -3: must be >= 0"),
+        (["--plot", "x.jpg"], "--plot = 'x.jpg': must end in .png"),
+    ],
+)
+def test_cli_plan_bad_arguments(args, message, capsys):
+    assert main(["plan", "head_on", *args]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_cli_plan_reports_no_path(tmp_path, capsys):
+    f = tmp_path / "enclosed.yaml"
+    f.write_text(ENCLOSED)
+    assert main(["plan", str(f), "--json"]) == 0  # no path is an answer, not an error
+    info = json.loads(capsys.readouterr().out)
+    assert info["status"] == "no_path" and info["path_length"] is None
