@@ -25,6 +25,7 @@ Steps (one function each):
 
 import dataclasses as dc
 import itertools
+import math
 import time
 
 import numpy as np
@@ -78,6 +79,15 @@ class ClearanceMap:
         out = np.zeros(len(p))
         out[inside] = self.distance[ij[inside, 1], ij[inside, 0]] - 1.25 * self.resolution
         return np.maximum(out, 0.0)
+
+    def clearance_at(self, x: float, y: float) -> float:
+        """:meth:`clearance` of one point, without numpy's per-call overhead."""
+        j = math.floor((x - self.origin[0]) / self.resolution)
+        i = math.floor((y - self.origin[1]) / self.resolution)
+        h, w = self.distance.shape
+        if i < 0 or j < 0 or i >= h or j >= w:
+            return 0.0
+        return max(float(self.distance[i, j]) - 1.25 * self.resolution, 0.0)
 
     def segments_free(self, a: np.ndarray, b: np.ndarray, threshold) -> np.ndarray:
         """(M,) bool: segments a[i] -> b[i] keep clearance > threshold (every half cell).
@@ -162,16 +172,19 @@ class Tree:
     cost: np.ndarray  # (N,) m
     heading: np.ndarray  # (N,) rad, angle of the edge parent -> node (root: robot yaw)
     n: int = 1
+    clear: np.ndarray | None = None  # (N,) m, each node's clearance (cached for edge checks)
 
     @classmethod
-    def rooted(cls, start: np.ndarray, yaw: float, capacity: int) -> "Tree":
+    def rooted(cls, start: np.ndarray, yaw: float, capacity: int, clearance: float = 0.0):
         nodes = np.zeros((capacity + 2, 2))
         nodes[0] = start
         parent = np.full(capacity + 2, -1, np.int64)
         cost = np.zeros(capacity + 2)
         heading = np.zeros(capacity + 2)
         heading[0] = yaw
-        return cls(nodes, parent, cost, heading, 1)
+        clear = np.zeros(capacity + 2)
+        clear[0] = clearance
+        return cls(nodes, parent, cost, heading, 1, clear)
 
     def path_to(self, k: int) -> np.ndarray:
         out = []
@@ -223,7 +236,7 @@ def rrt_star(
     start = np.asarray(start_pose[:2], float)
     goal = np.asarray(goal, float)
     th_start, th_goal = end_threshold or (dis_th, dis_th)
-    tree = Tree.rooted(start, float(start_pose[2]), budget)
+    tree = Tree.rooted(start, float(start_pose[2]), budget, cmap.clearance_at(*start))
     attempts = 0
     max_attempts = max_attempts or 20 * budget
     batch = np.zeros((0, 2))
@@ -233,12 +246,18 @@ def rrt_star(
         x_rand, batch = batch[0], batch[1:]
         attempts += 1
         nodes = tree.nodes[: tree.n]
-        d = np.linalg.norm(nodes - x_rand, axis=1)
-        nearest = int(np.argmin(d))
-        if d[nearest] < 1e-9:
+        diff = nodes - x_rand
+        d2 = np.einsum("ij,ij->i", diff, diff)
+        nearest = int(np.argmin(d2))
+        dn = float(np.sqrt(d2[nearest]))
+        if dn < 1e-9:
             continue
-        a = nodes[nearest] + (x_rand - nodes[nearest]) * min(1.0, max_edge / d[nearest])
-        dist = np.linalg.norm(nodes - a, axis=1)
+        a = nodes[nearest] + (x_rand - nodes[nearest]) * min(1.0, max_edge / dn)
+        c_a = cmap.clearance_at(a[0], a[1])
+        if c_a <= min(dis_th, th_start, th_goal):
+            continue  # the new node itself is too close to an obstacle
+        diff = nodes - a
+        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
         near = np.flatnonzero(dist <= max_edge + 1e-9)
         if len(near) == 0:
             continue
@@ -249,7 +268,13 @@ def rrt_star(
             continue
         cand = near[ok]
         thr = np.where(cand == 0, th_start, dis_th)
-        free = cmap.segments_free(nodes[cand], np.repeat(a[None], len(cand), 0), thr)
+        # Clearance is 1-Lipschitz: ends clearing the threshold by half the length suffice.
+        free = np.minimum(tree.clear[cand], c_a) - 0.5 * dist[cand] > thr
+        if not free.all():
+            todo = np.flatnonzero(~free)
+            free[todo] = cmap.segments_free(
+                nodes[cand[todo]], np.repeat(a[None], len(todo), 0), thr[todo]
+            )
         if not free.any():
             continue
         cand, cand_ang = cand[free], ang[ok][free]
@@ -258,6 +283,7 @@ def rrt_star(
         k = tree.n
         tree.nodes[k], tree.parent[k] = a, cand[j]
         tree.cost[k], tree.heading[k] = total[j], cand_ang[j]
+        tree.clear[k] = c_a
         tree.n += 1
         _rewire(tree, k, near, dist, cmap, dis_th, angle_th)
     # Connect the goal with the same checks.
@@ -286,29 +312,39 @@ def rrt_star(
 def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th, angle_th):
     """Make new node k the parent of near nodes it shortens, keeping every check."""
     a = tree.nodes[k]
-    for x in near:
-        if x == tree.parent[k] or x == 0:
+    cand = near[(near != tree.parent[k]) & (near != 0)]
+    if len(cand) == 0:
+        return
+    new_cost = tree.cost[k] + dist[cand]
+    better = new_cost < tree.cost[cand] - 1e-9
+    cand, new_cost = cand[better], new_cost[better]
+    if len(cand) == 0:
+        return
+    v = tree.nodes[cand] - a
+    ang = np.arctan2(v[:, 1], v[:, 0])
+    ok = _turn_ok(tree.heading[k], ang, angle_th)
+    cand, new_cost, ang = cand[ok], new_cost[ok], ang[ok]
+    if len(cand) == 0:
+        return
+    free = np.minimum(tree.clear[cand], tree.clear[k]) - 0.5 * dist[cand] > dis_th
+    if not free.all():
+        todo = np.flatnonzero(~free)
+        free[todo] = cmap.segments_free(
+            np.repeat(a[None], len(todo), 0), tree.nodes[cand[todo]], dis_th
+        )
+    parents = tree.parent[: tree.n]
+    for x, cost_x, ang_x in zip(cand[free], new_cost[free], ang[free], strict=True):
+        kids = np.flatnonzero(parents == x)
+        if len(kids) and not np.all(_turn_ok(ang_x, tree.heading[kids], angle_th)):
             continue
-        new_cost = tree.cost[k] + dist[x]
-        if new_cost >= tree.cost[x] - 1e-9:
-            continue
-        v = tree.nodes[x] - a
-        ang = float(np.arctan2(v[1], v[0]))
-        if not _turn_ok(tree.heading[k], ang, angle_th):
-            continue
-        kids = tree.children(int(x))
-        if len(kids) and not np.all(_turn_ok(ang, tree.heading[kids], angle_th)):
-            continue
-        if not cmap.segments_free(a, tree.nodes[x], dis_th)[0]:
-            continue
-        delta = tree.cost[x] - new_cost
-        tree.parent[x], tree.heading[x] = k, ang
+        delta = tree.cost[x] - cost_x
+        tree.parent[x], tree.heading[x] = k, ang_x
         # Lower the cost of x and all its descendants.
         stack = [int(x)]
         while stack:
             y = stack.pop()
             tree.cost[y] -= delta
-            stack.extend(tree.children(y).tolist())
+            stack.extend(np.flatnonzero(parents == y).tolist())
 
 
 @dc.dataclass
@@ -384,7 +420,7 @@ def plan_path(
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
     margin, density = max(1.5, 2 * params.max_edge), params.first_density
     best = None
-    for _ in range(4):
+    for _ in range(FIRST_PASS_TRIES):
         box_lo = np.maximum(np.minimum(start, goal) - margin, lo)
         box_hi = np.minimum(np.maximum(start, goal) + margin, hi)
         area = float(np.prod(box_hi - box_lo))
@@ -411,23 +447,36 @@ def plan_path(
             reason="the low-density pass found no path after widening",
         )
     first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
-    c_best = float(best[0].cost[best[1]])
+    # c_best: the first pass's path, shortcut under the same checks (a path obtained, so a
+    # valid bound; the tighter it is, the smaller the ellipse).
+    first_raw = best[0].path_to(best[1])
+    first_short = shortcut_path(first_raw, float(start_pose[2]), cmap, dis_th, angle_th, ends)
+    c_best = float(np.sum(np.linalg.norm(np.diff(first_short, axis=0), axis=1)))
     c_min = float(np.linalg.norm(goal - start))
-    # Pass 2: informed, inside the ellipse (foci start and goal).
+    # Pass 2: informed, inside the ellipse (foci start and goal) and the map's bounds; the
+    # budget is the density times that area (the ellipse's, times the share inside the bounds).
     a = c_best / 2.0
     b = np.sqrt(max(c_best**2 - c_min**2, 0.0)) / 2.0
-    budget = int(min(params.max_nodes, max(20, np.ceil(np.pi * a * b * params.density))))
+    probe = sample_ellipse(rng, start, goal, c_best, 2000)
+    inside = np.all((probe >= lo) & (probe <= hi), axis=1)
+    area = np.pi * a * b * max(float(np.mean(inside)), 0.05)
+    budget = int(min(params.max_nodes, max(20, np.ceil(area * params.density))))
 
     def informed(n):
-        pts = sample_ellipse(rng, start, goal, c_best, n)
-        return np.clip(pts, lo, hi)
+        out = np.zeros((0, 2))
+        while len(out) < n:
+            pts = sample_ellipse(rng, start, goal, c_best, 2 * n)
+            out = np.vstack([out, pts[np.all((pts >= lo) & (pts <= hi), axis=1)]])
+        return out[:n]
 
     tree2, g2 = rrt_star(start_pose, goal, cmap, informed, budget, **common)
     trees.append(tree2)
     used += tree2.n
+    raw = first_raw
     if g2 >= 0 and tree2.cost[g2] <= c_best:
-        best = (tree2, g2)
-    raw = best[0].path_to(best[1])
+        raw = tree2.path_to(g2)
+    elif g2 < 0 or tree2.cost[g2] > c_best:
+        raw = first_short if len(first_short) >= 2 else first_raw
     angle = float(np.arctan2(goal[1] - start[1], goal[0] - start[0]))
     ellipse = ((start + goal) / 2.0, a, b, angle)
     # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
@@ -578,6 +627,9 @@ def fillet_path(pts: np.ndarray, radius: float, spacing: float) -> dict | None:
         s=s,
     )
 
+
+#: Tries of the first pass, each with a box twice as wide and twice the density.
+FIRST_PASS_TRIES = 4
 
 #: m of extra clearance the shortcut path keeps, so that smoothing can round its corners.
 SMOOTHING_ROOM = 0.05
