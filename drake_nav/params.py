@@ -214,8 +214,10 @@ class GVOParams(_Validated):
     dis_sta: float | None = num(None, gt=0.0)  # m, static points farther away are ignored
     p_th: float = num(0.1, gt=0.0, lt=1.0)  # threshold on the normalised person PDF
     static_margin: float = num(0.05, ge=0.0)  # m, added to the robot radius for static points
+    person_margin: float = num(0.25, ge=0.0)  # m, kept between robot and person surfaces
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
+    full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)
     seed: int = num(0, ge=0)  # offset added to the episode seed for random action samples
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:

@@ -1,0 +1,333 @@
+"""Generalized velocity obstacles for the differential-drive robot (paper Algorithm 3, eq. 7-8).
+
+Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
+(:func:`gvo_decide`):
+
+1. :func:`derived_thresholds` — the time windows and distances from the platform's limits;
+2. :func:`sample_actions` — a deterministic grid of ``(v, w)`` over ``v in [v_min, v_max]``,
+   ``|w| <= w_max`` (optionally the acceleration window around the current velocity), plus
+   the reference action u* and ``(0, 0)``;
+3. robot poses along each action's arc at steps dt (eq. 7-8, exact straight line for w -> 0;
+   :func:`drake_nav.algorithms.kinematics.arc_poses`);
+4. :func:`static_distances` — D_s(t): distance from the robot's centre to the static points
+   within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``);
+5. :func:`person_density` — f_d(t) = exp(-1/2 delta^T Sigma(t)^-1 delta) for each track, with
+   mean ``mu_p + mu_v t`` and the paper's ``Sigma(t) = Sigma_p + t^2 Sigma_v`` (or the full
+   constant-velocity propagation with the cross-covariance), delta the robot-person offset
+   shortened by both radii and ``person_margin`` (zero when they overlap: f_d = 1 at contact,
+   or closer than the margin);
+6. :func:`first_violation` — t_min(u): the earliest time D_s < robot radius + margin or
+   f_d > p_th (the horizon if never);
+7. the choice: the accepted action nearest u* in the weighted 2-norm; if none, the rejected
+   action with the largest t_min, or a stop when even that t_min < t_c_th.
+
+``p_th`` maps to a Mahalanobis radius: ``f_d > p_th`` exactly when
+``delta^T Sigma^-1 delta < -2 ln p_th`` (p_th = 0.1: 2.15 standard deviations).
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from scipy import ndimage
+
+from drake_nav.algorithms.kinematics import arc_poses
+
+__all__ = [
+    "GVODecision",
+    "Thresholds",
+    "derived_thresholds",
+    "first_violation",
+    "gvo_decide",
+    "person_density",
+    "person_mahalanobis2",
+    "sample_actions",
+    "static_distances",
+]
+
+
+@dc.dataclass(frozen=True)
+class Thresholds:
+    """Resolved thresholds (s, m)."""
+
+    t_s_th: float
+    t_d_th: float
+    t_c_th: float
+    dis_sta: float
+
+
+def derived_thresholds(params, platform) -> Thresholds:
+    """Thresholds left at None derived from the platform's limits (the paper: "all the
+    thresholds in this model depend on the kinematic constraints of the robot").
+
+    t_stop = v_max / a_max is the time to brake from full speed;
+    t_s_th = 1.5 t_stop (static obstacles: a little more than braking needs);
+    t_d_th = t_s_th + 1.5 s (people move: look further ahead);
+    t_c_th = 0.5 t_stop (if every action collides sooner than half the braking time, stop);
+    dis_sta = v_max t_s_th + robot radius + static margin (nothing farther can be reached).
+    """
+    t_stop = platform.v_max / platform.a_max
+    t_s = params.t_s_th if params.t_s_th is not None else 1.5 * t_stop
+    t_d = params.t_d_th if params.t_d_th is not None else t_s + 1.5
+    t_c = params.t_c_th if params.t_c_th is not None else 0.5 * t_stop
+    dis = (
+        params.dis_sta
+        if params.dis_sta is not None
+        else platform.v_max * t_s + platform.robot_radius + params.static_margin
+    )
+    return Thresholds(float(t_s), float(t_d), float(min(t_c, 0.99 * t_d)), float(dis))
+
+
+def sample_actions(u_star, platform, n: int, window=None) -> np.ndarray:
+    """(N, 2) actions: a grid of about n (v, w) plus u* (first) and (0, 0) (second).
+
+    The grid has ``n_v = round(sqrt(n / 4))`` speeds and ``n / n_v`` yaw rates (w is the finer
+    axis: turning is what avoids). ``window`` = ((v_lo, v_hi), (w_lo, w_hi)) restricts it
+    (the acceleration window), else the platform's box.
+    """
+    (v_lo, v_hi), (w_lo, w_hi) = window or (
+        (platform.v_min, platform.v_max),
+        (-platform.w_max, platform.w_max),
+    )
+    n_v = max(round(np.sqrt(n / 4.0)), 2)
+    n_w = max(int(np.ceil(n / n_v)), 2)
+    V, W = np.meshgrid(np.linspace(v_lo, v_hi, n_v), np.linspace(w_lo, w_hi, n_w))
+    grid = np.column_stack([V.ravel(), W.ravel()])
+    u = np.clip(
+        np.asarray(u_star, float),
+        [platform.v_min, -platform.w_max],
+        [platform.v_max, platform.w_max],
+    )
+    return np.vstack([u, [0.0, 0.0], grid])
+
+
+def static_distances(
+    positions: np.ndarray,
+    points: np.ndarray,
+    centre: np.ndarray,
+    extent: float,
+    resolution: float = 0.05,
+) -> np.ndarray:
+    """Distance (m) from each position (..., 2) to the nearest static point.
+
+    The points within ``extent`` of ``centre`` are rasterised into a local grid and a
+    Euclidean distance transform gives every cell's distance; positions read their cell
+    (minus the half diagonal of a cell, so never more than the true distance). With no points,
+    inf.
+    """
+    pos = np.asarray(positions, float)
+    pts = np.asarray(points, float).reshape(-1, 2)
+    near = np.sum((pts - centre) ** 2, axis=1) <= extent**2
+    pts = pts[near]
+    if len(pts) == 0:
+        return np.full(pos.shape[:-1], np.inf)
+    half = extent + 0.5
+    origin = np.asarray(centre, float) - half
+    size = int(np.ceil(2 * half / resolution))
+    occ = np.zeros((size, size), bool)
+    ij = np.floor((pts - origin) / resolution).astype(int)
+    ok = np.all((ij >= 0) & (ij < size), axis=1)
+    occ[ij[ok, 1], ij[ok, 0]] = True
+    dist = ndimage.distance_transform_edt(~occ) * resolution
+    q = np.floor((pos - origin) / resolution).astype(int)
+    inside = np.all((q >= 0) & (q < size), axis=-1)
+    out = np.full(pos.shape[:-1], np.inf)
+    qi = q[inside]
+    out[inside] = np.maximum(dist[qi[:, 1], qi[:, 0]] - 0.71 * resolution, 0.0)
+    # Beyond the local grid: farther than any of its points can reach.
+    return out
+
+
+def person_density(
+    positions: np.ndarray,
+    times: np.ndarray,
+    means: np.ndarray,
+    covs: np.ndarray,
+    person_radii: np.ndarray,
+    robot_radius: float,
+    full_propagation: bool = False,
+) -> np.ndarray:
+    """f_d = exp(-1/2 m^2) (A, K, T); see :func:`person_mahalanobis2`."""
+    m2 = person_mahalanobis2(
+        positions, times, means, covs, person_radii, robot_radius, full_propagation
+    )
+    return np.exp(-0.5 * m2)
+
+
+def person_mahalanobis2(
+    positions: np.ndarray,
+    times: np.ndarray,
+    means: np.ndarray,
+    covs: np.ndarray,
+    person_radii: np.ndarray,
+    robot_radius: float,
+    full_propagation: bool = False,
+) -> np.ndarray:
+    """delta^T Sigma(t)^-1 delta (A, K, T) of each track T at the robot's positions (A, K, 2).
+
+    Person at t ~ N(mu_p + mu_v t, Sigma(t)), Sigma(t) = Sigma_p + t^2 Sigma_v (the paper), or
+    with the cross-covariance: Sigma_p + t (Sigma_pv + Sigma_vp) + t^2 Sigma_v. The offset is
+    shortened by the robot's and the person's radii, so f_d = 1 at contact, and a larger
+    covariance never gives a smaller f_d.
+    """
+    A, K = positions.shape[:2]
+    if len(means) == 0:
+        return np.full((A, K, 0), np.inf)
+    t = np.asarray(times, float)
+    mu = means[None, :, :2] + t[:, None, None] * means[None, :, 2:]  # (K, T, 2)
+    Sp, Sv = covs[:, :2, :2], covs[:, 2:, 2:]
+    S = Sp[None] + (t**2)[:, None, None, None] * Sv[None]  # (K, T, 2, 2)
+    if full_propagation:
+        Spv = covs[:, :2, 2:]
+        S = S + t[:, None, None, None] * (Spv + np.swapaxes(Spv, -1, -2))[None]
+    # The 2 x 2 inverse and quadratic form written out (much faster than einsum here), in
+    # single precision over the (actions x times x tracks) block: millimetres either way.
+    a, b, c = S[..., 0, 0] + 1e-9, S[..., 0, 1], S[..., 1, 1] + 1e-9  # (K, T)
+    det = a * c - b * b
+    ia, ib, ic = ((v / det).astype(np.float32) for v in (c, -b, a))
+    pos = positions.astype(np.float32)
+    mu32 = mu.astype(np.float32)
+    dx = pos[:, :, None, 0] - mu32[None, :, :, 0]  # (A, K, T)
+    dy = pos[:, :, None, 1] - mu32[None, :, :, 1]
+    norm = np.sqrt(dx * dx + dy * dy)
+    reach = (robot_radius + person_radii[None, None, :]).astype(np.float32)
+    shrink = np.maximum(norm - reach, 0.0) / np.maximum(norm, np.float32(1e-12))
+    dx, dy = dx * shrink, dy * shrink
+    return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
+
+
+def first_violation(violated: np.ndarray, times: np.ndarray, horizon: float) -> np.ndarray:
+    """(A,) t_min: the first time each row (A, K) is violated, the horizon if never."""
+    any_v = violated.any(axis=1)
+    first = np.argmax(violated, axis=1)
+    return np.where(any_v, times[first], horizon)
+
+
+@dc.dataclass(frozen=True)
+class GVODecision:
+    """One decision and its diagnostics."""
+
+    command: np.ndarray  # (2,) [v, w]
+    mode: str  # follow, avoid, stop, invalid
+    reason: str
+    actions: np.ndarray  # (A, 2) the sampled actions
+    accepted: np.ndarray  # (A,) bool
+    t_min: np.ndarray  # (A,) s
+    chosen_t_min: float
+
+
+def gvo_decide(
+    pose: np.ndarray,
+    u_star: np.ndarray,
+    static_points: np.ndarray,
+    track_means: np.ndarray,
+    track_covs: np.ndarray,
+    track_radii: np.ndarray,
+    params,
+    platform,
+    velocity: np.ndarray | None = None,
+    acceleration_window: float | None = None,
+) -> GVODecision:
+    """Algorithm 3 for one control step (see the module docstring).
+
+    Args:
+        pose: [x, y, yaw] (odometry).
+        u_star: the reference action [v, w] (the follower's).
+        static_points: (N, 2) this scan's static returns (world).
+        track_means, track_covs, track_radii: the confirmed tracks (T, 4), (T, 4, 4), (T,).
+        params: GVOParams (n_actions, dt, thresholds, p_th, margins, weights).
+        platform: PlatformParams.
+        velocity: the current [v, w], for the acceleration window.
+        acceleration_window: s; if set, actions are limited to what the platform's
+            acceleration limits reach from ``velocity`` in that time.
+    """
+    empty = np.zeros((0, 2))
+
+    def invalid(reason: str) -> GVODecision:
+        return GVODecision(
+            np.zeros(2), "invalid", reason, empty, np.zeros(0, bool), np.zeros(0), 0.0
+        )
+
+    for name, value in (("robot_pose", pose), ("reference_action", u_star)):
+        if not np.all(np.isfinite(value)):
+            return invalid(f"non-finite {name}")
+    pts = np.asarray(static_points, float).reshape(-1, 2)
+    if not np.all(np.isfinite(pts)):
+        return invalid("non-finite static_points")
+    means = np.asarray(track_means, float).reshape(-1, 4)
+    covs = np.asarray(track_covs, float).reshape(-1, 4, 4)
+    if not (np.all(np.isfinite(means)) and np.all(np.isfinite(covs))):
+        return invalid("non-finite tracks")
+    th = derived_thresholds(params, platform)
+    horizon = max(th.t_s_th, th.t_d_th)
+    times = np.arange(1, int(np.ceil(horizon / params.dt)) + 1) * params.dt
+    window = None
+    if acceleration_window is not None and velocity is not None and np.all(np.isfinite(velocity)):
+        dv, dw = platform.a_max * acceleration_window, platform.alpha_max * acceleration_window
+        window = (
+            (max(platform.v_min, velocity[0] - dv), min(platform.v_max, velocity[0] + dv)),
+            (max(-platform.w_max, velocity[1] - dw), min(platform.w_max, velocity[1] + dw)),
+        )
+    actions = sample_actions(u_star, platform, params.n_actions, window)
+    poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
+    xy = poses[..., :2]  # (A, K, 2)
+    # Static obstacles within t_s_th.
+    static_window = times <= th.t_s_th + 1e-9
+    d_s = static_distances(xy[:, static_window], pts, np.asarray(pose[:2]), th.dis_sta)
+    bad_s = np.zeros(xy.shape[:2], bool)
+    bad_s[:, static_window] = d_s < platform.robot_radius + params.static_margin
+    # People within t_d_th.
+    people_window = times <= th.t_d_th + 1e-9
+    bad_d = np.zeros(xy.shape[:2], bool)
+    near_people = False
+    if len(means):
+        # f_d > p_th exactly when m^2 < -2 ln p_th: no exponentials needed.
+        m2 = person_mahalanobis2(
+            xy[:, people_window],
+            times[people_window],
+            means,
+            covs,
+            np.asarray(track_radii, float) + params.person_margin,
+            platform.robot_radius,
+            params.full_propagation,
+        )
+        bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
+        near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
+    violated = bad_s | bad_d
+    t_min = first_violation(violated, times, horizon)
+    accepted = ~violated.any(axis=1)
+    # Follow: u* itself is safe and nothing comes near its arc (static: nothing within half
+    # dis_sta of it; people: the density along it stays under p_th / 10).
+    if (
+        accepted[0]
+        and not near_people
+        and (len(pts) == 0 or np.all(np.isinf(d_s[0])) or np.min(d_s[0]) > th.dis_sta / 2)
+    ):
+        return GVODecision(actions[0].copy(), "follow", "", actions, accepted, t_min, horizon)
+    if accepted.any():
+        wv, ww = params.w_v, params.w_w
+        cost = (
+            wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
+        )
+        cost[~accepted] = np.inf
+        k = int(np.argmin(cost))
+        return GVODecision(actions[k].copy(), "avoid", "", actions, accepted, t_min, t_min[k])
+    k = int(np.argmax(t_min))
+    if t_min[k] < th.t_c_th:
+        return GVODecision(
+            np.zeros(2),
+            "stop",
+            f"every action collides within {t_min[k]:.2f} s",
+            actions,
+            accepted,
+            t_min,
+            t_min[k],
+        )
+    return GVODecision(
+        actions[k].copy(),
+        "avoid",
+        "no safe action: the longest-lasting one",
+        actions,
+        accepted,
+        t_min,
+        t_min[k],
+    )

@@ -1,0 +1,129 @@
+"""GVOSelector: generalized velocity obstacles as a Drake system (paper Algorithm 3)."""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import Context, LeafSystem, State
+
+from drake_nav.algorithms.gvo import gvo_decide
+from drake_nav.messages import Tracks
+from drake_nav.params import GVOParams, PlatformParams
+
+__all__ = ["GVO_OFFSET", "GVODiagnostics", "GVOSelector"]
+
+GVO_OFFSET = 5e-3  # s after the scan (after the follower)
+
+
+@dc.dataclass(frozen=True)
+class GVODiagnostics:
+    """What the last decision saw and chose (for logs and for drawing the fan of arcs).
+
+    Attributes:
+        mode: follow, avoid, stop or invalid.
+        reason: why (for stop and invalid).
+        accepted, rejected: numbers of actions.
+        chosen_t_min: s, the chosen action's first violation time (the horizon if none).
+        actions: (A, 2) the sampled actions; verdicts: (A,) bool accepted; t_min: (A,) s.
+        t: s, the decision's time.
+    """
+
+    mode: str = "none"
+    reason: str = ""
+    accepted: int = 0
+    rejected: int = 0
+    chosen_t_min: float = 0.0
+    actions: np.ndarray = dc.field(default_factory=lambda: np.zeros((0, 2)))
+    verdicts: np.ndarray = dc.field(default_factory=lambda: np.zeros(0, bool))
+    t_min: np.ndarray = dc.field(default_factory=lambda: np.zeros(0))
+    t: float = -1.0
+
+
+class GVOSelector(LeafSystem):
+    """Chooses the command among sampled (v, w) actions that avoid static points and people.
+
+    Periodic at the control rate (offset GVO_OFFSET, after the follower). Passes the
+    follower's ``reference_action`` through when nothing is near (``follow``); otherwise picks
+    the accepted action nearest it, or the one that stays free longest, or stops
+    (see :mod:`drake_nav.algorithms.gvo`). Uses the confirmed tracks. A non-finite input stops
+    the robot (mode ``invalid``, reason in the diagnostics).
+
+    .. pydrake_system::
+
+        name: GVOSelector
+        input_ports:
+        - reference_action
+        - robot_pose
+        - robot_velocity
+        - static_points
+        - tracks
+        output_ports:
+        - command
+        - diagnostics
+
+    ``command`` ``[v (m/s), w (rad/s)]``; ``diagnostics``: :class:`GVODiagnostics`.
+
+    Args:
+        params: GVOParams (thresholds in s and m; None derived from the platform).
+        platform: PlatformParams.
+        period: s, the control period.
+        acceleration_window: s, limit the actions to what the acceleration limits reach in
+            this time from the current velocity (None: the whole box, as the paper).
+        offset: s.
+    """
+
+    def __init__(
+        self,
+        params: GVOParams,
+        platform: PlatformParams,
+        period: float,
+        acceleration_window: float | None = None,
+        offset: float = GVO_OFFSET,
+    ):
+        super().__init__()
+        self._params, self._platform = params, platform
+        self._window = acceleration_window
+        self.DeclareVectorInputPort("reference_action", 2)
+        self.DeclareVectorInputPort("robot_pose", 3)
+        self.DeclareVectorInputPort("robot_velocity", 2)
+        self.DeclareAbstractInputPort("static_points", AbstractValue.Make(np.zeros((0, 2))))
+        self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
+        self._command = self.DeclareDiscreteState(2)
+        self._diag = self.DeclareAbstractState(AbstractValue.Make(GVODiagnostics()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
+        self.DeclareStateOutputPort("command", self._command)
+        self.DeclareStateOutputPort("diagnostics", self._diag)
+
+    def _update(self, context: Context, state: State) -> None:
+        u_star = self.GetInputPort("reference_action").Eval(context)
+        pose = self.GetInputPort("robot_pose").Eval(context)
+        vel = self.GetInputPort("robot_velocity").Eval(context)
+        points = self.GetInputPort("static_points").Eval(context)
+        tracks: Tracks = self.GetInputPort("tracks").Eval(context)
+        use = tracks.confirmed
+        d = gvo_decide(
+            pose,
+            u_star,
+            points,
+            tracks.means[use],
+            tracks.covs[use],
+            tracks.radii[use],
+            self._params,
+            self._platform,
+            velocity=vel,
+            acceleration_window=self._window,
+        )
+        state.get_mutable_discrete_state(self._command).SetFromVector(d.command)
+        state.get_mutable_abstract_state(int(self._diag)).set_value(
+            GVODiagnostics(
+                d.mode,
+                d.reason,
+                int(d.accepted.sum()),
+                int((~d.accepted).sum()),
+                float(d.chosen_t_min),
+                d.actions,
+                d.accepted,
+                d.t_min,
+                context.get_time(),
+            )
+        )

@@ -1,0 +1,229 @@
+"""GVOSelector (paper Algorithm 3, eq. 7-8): unit cases, the system, a closed loop."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_nav import load_scenario
+from drake_nav.algorithms.gvo import (
+    derived_thresholds,
+    gvo_decide,
+    person_density,
+    sample_actions,
+)
+from drake_nav.algorithms.kinematics import arc_poses
+from drake_nav.messages import Tracks
+from drake_nav.params import GVOParams, PlatformParams
+from drake_nav.systems.gvo import GVOSelector
+
+GP, PL = GVOParams(), PlatformParams()
+NO_TRACKS = (np.zeros((0, 4)), np.zeros((0, 4, 4)), np.zeros(0))
+ORIGIN = np.array([0.0, 0.0, 0.0])
+
+
+def line(p0, p1, n=300):
+    t = np.linspace(0, 1, n)[:, None]
+    return np.asarray(p0) + t * (np.asarray(p1) - np.asarray(p0))
+
+
+def decide(points, u_star=(1.0, 0.0), pose=ORIGIN, tracks=NO_TRACKS, params=GP):
+    return gvo_decide(
+        np.asarray(pose, float), np.asarray(u_star, float), points, *tracks, params, PL
+    )
+
+
+def test_thresholds_come_from_the_platform():
+    th = derived_thresholds(GP, PL)
+    t_stop = PL.v_max / PL.a_max
+    assert th.t_s_th == pytest.approx(1.5 * t_stop)
+    assert th.t_c_th < th.t_d_th
+    assert th.dis_sta == pytest.approx(PL.v_max * th.t_s_th + PL.robot_radius + GP.static_margin)
+    fixed = derived_thresholds(dc.replace(GP, t_s_th=0.5, dis_sta=1.0), PL)
+    assert (fixed.t_s_th, fixed.dis_sta) == (0.5, 1.0)
+
+
+def test_nothing_near_passes_u_star_through():
+    d = decide(np.zeros((0, 2)), u_star=(0.7, 0.2))
+    assert d.mode == "follow"
+    np.testing.assert_array_equal(d.command, [0.7, 0.2])
+
+
+def test_wall_ahead_rejects_straight_and_accepts_turning():
+    wall = line([0.9, -3.0], [0.9, 3.0])
+    d = decide(wall)
+    straight_fast = (np.abs(d.actions[:, 1]) < 1e-9) & (d.actions[:, 0] >= 0.8)
+    assert straight_fast.any() and not d.accepted[straight_fast].any()
+    turning = d.accepted & (np.abs(d.actions[:, 1]) > 1.0) & (d.actions[:, 0] > 0.2)
+    assert turning.any()
+    assert d.mode == "avoid" and not np.allclose(d.command, [1.0, 0.0])
+    # The chosen action really keeps the robot off the wall for t_s_th (eq. 7-8 arcs).
+    t = np.linspace(0, derived_thresholds(GP, PL).t_s_th, 50)
+    poses = arc_poses(ORIGIN, d.command[0], d.command[1], t)
+    assert np.all(poses[:, 0] < 0.9 - PL.robot_radius)
+
+
+def test_wall_beside_moving_away_rejects_nothing_on_the_way():
+    wall = line([-3.0, 0.45], [4.0, 0.45])
+    d = decide(wall, u_star=(0.8, -0.4), pose=[0.0, 0.0, -0.2])
+    horizon = max(derived_thresholds(GP, PL).t_s_th, derived_thresholds(GP, PL).t_d_th)
+    assert d.accepted[0] and d.t_min[0] == pytest.approx(horizon)
+    np.testing.assert_allclose(d.command, [0.8, -0.4])
+
+
+def test_boxed_in_stops():
+    ring = 0.2 * np.column_stack(
+        [np.cos(np.linspace(0, 2 * np.pi, 200)), np.sin(np.linspace(0, 2 * np.pi, 200))]
+    )
+    d = decide(ring)
+    assert d.mode == "stop" and "collides" in d.reason
+    np.testing.assert_array_equal(d.command, [0.0, 0.0])
+    # A wider box: only standing (or turning in place) is safe, and standing is nearest u*.
+    d = decide(ring * 1.8)
+    np.testing.assert_allclose(d.command, [0.0, 0.0])
+
+
+def test_straight_actions_are_exact_lines():
+    actions = sample_actions([0.5, 0.0], PL, 100)
+    assert np.any(actions[:, 1] == 0.0)
+    poses = arc_poses(ORIGIN, 0.5, 0.0, np.array([1.0, 2.0]))
+    np.testing.assert_array_equal(poses[:, :2], [[0.5, 0.0], [1.0, 0.0]])
+    assert actions.shape[0] >= 100 and np.allclose(actions[0], [0.5, 0.0])
+    assert np.allclose(actions[1], [0.0, 0.0])
+    assert actions[:, 0].min() >= PL.v_min and actions[:, 0].max() <= PL.v_max
+    assert np.abs(actions[:, 1]).max() <= PL.w_max + 1e-12
+
+
+def person(x, y, vx, vy, sp=0.05, sv=0.2):
+    return (
+        np.array([[x, y, vx, vy]]),
+        np.diag([sp**2, sp**2, sv**2, sv**2])[None],
+        np.array([0.3]),
+    )
+
+
+def test_person_head_on_is_avoided():
+    d = decide(np.zeros((0, 2)), tracks=person(3.0, 0.0, -1.0, 0.0))
+    assert d.mode == "avoid" and not d.accepted[0]
+    assert abs(d.command[1]) > 0.1  # it turns away
+
+
+def test_a_larger_covariance_never_rejects_fewer():
+    tight = decide(np.zeros((0, 2)), tracks=person(2.5, 0.3, -0.8, 0.0, sp=0.05, sv=0.1))
+    loose = decide(np.zeros((0, 2)), tracks=person(2.5, 0.3, -0.8, 0.0, sp=0.3, sv=0.5))
+    assert (~loose.accepted).sum() >= (~tight.accepted).sum()
+    assert np.all(~tight.accepted <= ~loose.accepted)  # every rejection stays rejected
+
+
+def test_density_is_one_at_contact_and_p_th_is_a_mahalanobis_radius():
+    means, covs, radii = person(0.0, 1.0, 0.0, 0.0, sp=0.1)
+    pos = np.array([[[0.0, 1.0 - 0.3 - 0.177 + 0.01]]])  # overlapping: the offset is gone
+    assert person_density(pos, np.array([0.0]), means, covs, radii, 0.177)[0, 0, 0] == 1.0
+    # At 2 sigma beyond contact f_d = exp(-2) < p_th = 0.1 < exp(-1/2 (2.1)^2)... so
+    # f_d > p_th exactly inside sqrt(-2 ln p_th) = 2.146 sigma.
+    r = np.sqrt(-2 * np.log(GP.p_th))
+    for k, expect in ((r - 0.01, True), (r + 0.01, False)):
+        pos = np.array([[[0.0, 1.0 - 0.3 - 0.177 - k * 0.1]]])
+        f = person_density(pos, np.array([0.0]), means, covs, radii, 0.177)[0, 0, 0]
+        assert (f > GP.p_th) == expect
+
+
+@pytest.mark.parametrize(
+    "kwargs,reason",
+    [
+        (dict(pose=[np.nan, 0, 0]), "robot_pose"),
+        (dict(u_star=(np.nan, 0.0)), "reference_action"),
+        (dict(points=np.array([[np.nan, 1.0]])), "static_points"),
+        (dict(tracks=person(np.nan, 0, 0, 0)), "tracks"),
+    ],
+)
+def test_nan_anywhere_stops_with_the_reason(kwargs, reason):
+    args = dict(points=np.zeros((0, 2)))
+    args.update(kwargs)
+    d = decide(**args)
+    assert d.mode == "invalid" and reason in d.reason
+    np.testing.assert_array_equal(d.command, [0.0, 0.0])
+
+
+def test_system_fixvalue_eval():
+    dut = GVOSelector(GP, PL, 1.0 / 15.0)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("reference_action").FixValue(context, np.array([1.0, 0.0]))
+    dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
+    dut.GetInputPort("robot_velocity").FixValue(context, np.array([1.0, 0.0]))
+    dut.GetInputPort("static_points").FixValue(context, line([0.9, -3], [0.9, 3]))
+    m, c, r = person(5.0, 5.0, 0.0, 0.0)
+    tracks = Tracks([7], m, c, [1.0], [5], [0], [False], [True], radii=r)
+    dut.GetInputPort("tracks").FixValue(context, tracks)
+    Simulator(dut, context).AdvanceTo(0.01)
+    command = dut.GetOutputPort("command").Eval(context)
+    diag = dut.GetOutputPort("diagnostics").Eval(context)
+    assert diag.mode == "avoid" and not np.allclose(command, [1.0, 0.0])
+    chosen = np.flatnonzero(np.all(np.isclose(diag.actions, command), axis=1))
+    assert diag.verdicts[chosen].any()  # the command is one of the accepted actions
+    assert diag.accepted + diag.rejected == len(diag.actions) and diag.rejected > 0
+    assert len(diag.verdicts) == len(diag.actions) == len(diag.t_min)
+
+
+# --- closed loop: world, lidar, perception, a straight-to-goal reference, GVO ---------------
+
+
+def run_closed_loop(name, seed, duration=22.0):
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    from drake_nav.stack import add_perception
+    from drake_nav.systems.diff_drive import DiffDriveController
+    from drake_nav.systems.goal_reference import GoalReference
+    from drake_nav.systems.odometry import Odometry
+    from drake_nav.world import add_lidar, build_world
+
+    s = load_scenario(name)
+    p = s.params
+    b = DiagramBuilder()
+    world = build_world(b, s, seed=seed)
+    ctrl = b.AddSystem(DiffDriveController(p.platform, world.wheel_actuator_names))
+    odo = b.AddSystem(Odometry(world.base_body.index(), p.odometry, np.array(s.robot.start), seed))
+    b.Connect(world.plant.get_body_poses_output_port(), odo.GetInputPort("body_poses"))
+    b.Connect(
+        world.plant.get_body_spatial_velocities_output_port(),
+        odo.GetInputPort("body_spatial_velocities"),
+    )
+    lidar = add_lidar(b, world, seed=seed)
+    clusterer, tracker = add_perception(b, world, lidar, odo)
+    ref = b.AddSystem(
+        GoalReference(p.follower, p.platform, s.robot.goal_tolerance, p.lidar.period)
+    )
+    goal = b.AddSystem(ConstantVectorSource(np.array(s.robot.goal)))
+    b.Connect(odo.GetOutputPort("robot_pose"), ref.GetInputPort("robot_pose"))
+    b.Connect(goal.get_output_port(), ref.GetInputPort("goal"))
+    gvo = b.AddSystem(GVOSelector(p.gvo, p.platform, p.lidar.period))
+    b.Connect(ref.GetOutputPort("reference_action"), gvo.GetInputPort("reference_action"))
+    b.Connect(odo.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
+    b.Connect(odo.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
+    b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
+    b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
+    b.Connect(gvo.GetOutputPort("command"), ctrl.GetInputPort("command"))
+    b.Connect(ctrl.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
+    robot_log = LogVectorOutput(world.robot_truth, b, 0.02)
+    ped_log = LogVectorOutput(world.pedestrian_truth, b, 0.02)
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(duration)
+    R = robot_log.FindLog(sim.get_context()).data().T
+    P = ped_log.FindLog(sim.get_context()).data().T
+    return s, R, P
+
+
+@pytest.mark.parametrize("name", ["head_on", "crossing"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_closed_loop_keeps_its_distance_and_reaches_the_goal(name, seed):
+    s, R, P = run_closed_loop(name, seed)
+    # Ground truth: the true surface-to-surface distance to the person, and to the goal.
+    gap = (
+        np.hypot(R[:, 0] - P[:, 0], R[:, 1] - P[:, 1]) - PL.robot_radius - s.pedestrians[0].radius
+    )
+    assert np.min(gap) >= 0.2
+    to_goal = np.hypot(R[:, 0] - s.robot.goal[0], R[:, 1] - s.robot.goal[1])
+    assert np.min(to_goal) <= s.robot.goal_tolerance
