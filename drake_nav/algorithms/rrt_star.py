@@ -252,7 +252,16 @@ def rrt_star(
         dn = float(np.sqrt(d2[nearest]))
         if dn < 1e-9:
             continue
-        a = nodes[nearest] + (x_rand - nodes[nearest]) * min(1.0, max_edge / dn)
+        # Steer: within max_edge of the nearest node, and (beyond the paper, which moves A only
+        # in distance) turned to within the turn limit of that node's heading, so that a tree
+        # whose frontier points away from a sample still grows toward it.
+        direction = float(np.arctan2(x_rand[1] - nodes[nearest, 1], x_rand[0] - nodes[nearest, 0]))
+        turn = float(wrap_angle(direction - tree.heading[nearest]))
+        limit = STEER_TURN * angle_th
+        if abs(turn) > limit:
+            direction = float(tree.heading[nearest]) + np.sign(turn) * limit
+        step = min(dn, max_edge)
+        a = nodes[nearest] + step * np.array([np.cos(direction), np.sin(direction)])
         c_a = cmap.clearance_at(a[0], a[1])
         if c_a <= min(dis_th, th_start, th_goal):
             continue  # the new node itself is too close to an obstacle
@@ -627,6 +636,9 @@ def fillet_path(pts: np.ndarray, radius: float, spacing: float) -> dict | None:
         s=s,
     )
 
+
+#: Fraction of the turn limit a steered node may turn from its nearest node's heading.
+STEER_TURN = 0.9
 
 #: Tries of the first pass, each with a box twice as wide and twice the density.
 FIRST_PASS_TRIES = 4
