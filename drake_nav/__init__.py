@@ -5,6 +5,7 @@ Dynamic Environment": informed RRT* paths, Klancar path following and generalize
 obstacles, as Drake systems driving a MultibodyPlant Turtlebot.
 """
 
+from drake_nav.episode import EpisodeResult, run_episode
 from drake_nav.params import Params
 from drake_nav.scenario import Scenario, ScenarioError, load_scenario, scenario_from_string
 from drake_nav.validation import ConfigError
@@ -13,10 +14,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError",
+    "EpisodeResult",
     "Params",
     "Scenario",
     "ScenarioError",
     "__version__",
     "load_scenario",
+    "run_episode",
     "scenario_from_string",
 ]

@@ -5,6 +5,7 @@ Commands:
     list             list the built-in scenarios
     world SCENARIO   drive the robot open loop with a constant command; print the final pose
     plan SCENARIO    plan once on the scenario's static geometry (paper Algorithm 1)
+    run SCENARIO     run a navigation episode and write its result
 
 SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
 status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
@@ -181,6 +182,43 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from drake_nav.episode import run_episode, write_episode
+    from drake_nav.navigation import METHODS
+
+    scenario = load_scenario(args.scenario)
+    if args.method not in METHODS:
+        raise ConfigError(None, "--method", args.method, f"must be one of {', '.join(METHODS)}")
+    if args.seed < 0:
+        raise ConfigError(None, "--seed", args.seed, "must be >= 0")
+    out = (
+        Path(args.out) if args.out else Path("out") / f"{scenario.name}_{args.method}_{args.seed}"
+    )
+    if out.exists() and not out.is_dir():
+        raise ConfigError(None, "--out", str(out), "exists and is not a directory")
+    record = _output_file("--record", args.record, ".html") if args.record else None
+    meshcat = None
+    if args.meshcat:
+        from drake_nav.visualization import make_meshcat
+
+        meshcat = make_meshcat()
+        print(f"meshcat     {meshcat.web_url()} (paced at real time)", flush=True)
+    result = run_episode(
+        scenario,
+        args.method,
+        args.seed,
+        meshcat=meshcat,
+        record=record,
+        realtime_rate=1.0 if args.meshcat else 0.0,
+    )
+    files = write_episode(result, out)
+    print(result.summary_line())
+    print(f"wrote       {', '.join(str(f) for f in files.values())}")
+    if record:
+        print(f"replay      {record}")
+    return EXIT_OK
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     for name in builtin_scenario_names():
         print(name)
@@ -251,6 +289,20 @@ def build_parser() -> argparse.ArgumentParser:
         "raw_path_length, min_clearance, max_curvature (and reason)",
     )
     p.set_defaults(func=_cmd_plan)
+    p = sub.add_parser(
+        "run",
+        help="run a navigation episode and write its result",
+        description="Run one navigation episode (until success, collision or the time limit) "
+        "and write DIR/result.json, DIR/trajectory.csv and DIR/tracks.csv. Exits 0 whatever "
+        "the outcome; 2 for bad input.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
+    p.add_argument("--method", default="gvo_rrt", help="gvo_rrt (default) or gvo")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="output directory (default out/NAME_METHOD_SEED)")
+    p.add_argument("--meshcat", action="store_true", help="show it live (paced at real time)")
+    p.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML replay")
+    p.set_defaults(func=_cmd_run)
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",

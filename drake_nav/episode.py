@@ -1,0 +1,249 @@
+"""Run one navigation episode and collect its result: ``run_episode``.
+
+The runner advances the simulator one scan period at a time; after each it reads the tracker's
+tracks (for ``tracks.csv``) and the EpisodeMonitor's outcome, and stops at the first decided
+outcome (success, collision, timeout). Compute times are measured around every navigation
+system's update callback (wall clock, reporting only: nothing decides on them).
+"""
+
+import contextlib
+import csv
+import dataclasses as dc
+import io
+import json
+import os
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from drake_nav.navigation import build_navigation_diagram
+from drake_nav.scenario import Scenario
+from drake_nav.systems import follower, goal_reference, gvo, lidar, odometry, perception, planner
+from drake_nav.systems.monitor import metrics_from_state
+
+__all__ = ["EpisodeResult", "run_episode", "write_episode"]
+
+# (module, class, component name) of the timed update callbacks.
+_TIMED = (
+    (lidar, "Lidar2D", "lidar"),
+    (odometry, "Odometry", "odometry"),
+    (perception, "LidarClusterer", "clusterer"),
+    (perception, "KalmanTracker", "tracker"),
+    (planner, "RRTStarPlanner", "planner"),
+    (follower, "KlancarFollower", "follower"),
+    (goal_reference, "GoalReference", "reference"),
+    (gvo, "GVOSelector", "gvo"),
+)
+
+
+@contextlib.contextmanager
+def _timing(times: dict):
+    """Time every timed class's ``_update`` (patched on the class while building and running)."""
+    saved = []
+    for module, name, key in _TIMED:
+        cls = getattr(module, name)
+        original = cls._update
+
+        def wrapper(self, *args, _original=original, _key=key):
+            start = time.perf_counter()
+            try:
+                return _original(self, *args)
+            finally:
+                times[_key].append((self.get_name(), time.perf_counter() - start))
+
+        saved.append((cls, original))
+        cls._update = wrapper
+    try:
+        yield
+    finally:
+        for cls, original in saved:
+            cls._update = original
+
+
+@dc.dataclass
+class EpisodeResult:
+    """One episode's outcome and metrics (distances surface to surface, in m; times in s)."""
+
+    scenario: str
+    method: str
+    seed: int
+    outcome: str
+    time_to_goal: float | None
+    path_length: float
+    min_pedestrian_distance: float | None
+    min_static_clearance: float | None
+    personal_space_time: float
+    danger_rate: float
+    impact_speed: float | None
+    mean_abs_dw_dt: float
+    compute_ms: dict
+    sim_time_s: float
+    wall_time_s: float
+    trajectory: np.ndarray = dc.field(repr=False, default_factory=lambda: np.zeros((0, 6)))
+    trajectory_columns: list = dc.field(repr=False, default_factory=list)
+    track_rows: list = dc.field(repr=False, default_factory=list)
+
+    def to_dict(self) -> dict:
+        """JSON-able result (without the trajectory arrays)."""
+        out = dc.asdict(self)
+        for key in ("trajectory", "trajectory_columns", "track_rows"):
+            out.pop(key)
+        return out
+
+    def summary_line(self) -> str:
+        parts = [f"{self.scenario} {self.method} seed {self.seed}: {self.outcome}"]
+        if self.time_to_goal is not None:
+            parts.append(f"in {self.time_to_goal:.2f} s")
+        parts.append(f"path {self.path_length:.2f} m")
+        if self.min_pedestrian_distance is not None:
+            parts.append(f"min person distance {self.min_pedestrian_distance:.2f} m")
+        parts.append(f"control p99 {self.compute_ms['p99']:.1f} ms")
+        parts.append(f"{self.sim_time_s / max(self.wall_time_s, 1e-9):.1f}x real time")
+        return ", ".join(parts)
+
+
+def _stats(values_s) -> dict:
+    v = np.asarray(values_s, float) * 1e3
+    if len(v) == 0:
+        return {"p50": 0.0, "p99": 0.0, "max": 0.0, "calls": 0}
+    return {
+        "p50": float(np.percentile(v, 50)),
+        "p99": float(np.percentile(v, 99)),
+        "max": float(v.max()),
+        "calls": len(v),
+    }
+
+
+def run_episode(
+    scenario: Scenario,
+    method: str = "gvo_rrt",
+    seed: int = 0,
+    meshcat=None,
+    record: "str | Path | None" = None,
+    realtime_rate: float = 0.0,
+) -> EpisodeResult:
+    """Simulate one episode until success, collision or the time limit.
+
+    Args:
+        scenario: a loaded scenario.
+        method: ``gvo_rrt`` (the paper's scheme) or ``gvo`` (the baseline).
+        seed: episode seed (>= 0): pedestrians' jitter, sensor noise, planner draws.
+        meshcat: a Meshcat to show the run in, or None.
+        record: path of a self-contained HTML replay (a localhost Meshcat is made if needed).
+        realtime_rate: pace the simulation (1.0 = real time); 0 runs as fast as possible.
+    """
+    if record is not None and meshcat is None:
+        from drake_nav.visualization import make_meshcat
+
+        meshcat = make_meshcat()
+    times: dict = defaultdict(list)
+    with _timing(times):
+        nav = build_navigation_diagram(scenario, method, seed, meshcat)
+        if record is not None:
+            from drake_nav.visualization import start_recording
+
+            start_recording(meshcat)
+        sim = Simulator(nav.diagram)
+        sim.set_target_realtime_rate(realtime_rate)
+        sim.Initialize()
+        root = sim.get_context()
+        period = scenario.params.lidar.period
+        tr_ctx = nav.tracker.GetMyContextFromRoot(root)
+        mon_ctx = nav.monitor.GetMyContextFromRoot(root)
+        track_rows, last_t = [], -1.0
+        start = time.perf_counter()
+        k = 0
+        while True:
+            k += 1
+            t_next = min(k * period, scenario.time_limit + 0.011)
+            sim.AdvanceTo(t_next)
+            tracks = nav.tracker.GetOutputPort("tracks").Eval(tr_ctx)
+            if tracks.t > last_t:
+                last_t = tracks.t
+                for i in np.flatnonzero(tracks.confirmed):
+                    track_rows.append(
+                        [tracks.t, int(tracks.ids[i]), *tracks.means[i], *tracks.covs[i].ravel()]
+                    )
+            state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
+            if state[0] != 0 or t_next >= scenario.time_limit + 0.01:
+                break
+        wall = time.perf_counter() - start
+    if record is not None:
+        from drake_nav.visualization import save_recording
+
+        save_recording(meshcat, record)
+    metrics = metrics_from_state(np.asarray(state))
+    if metrics["outcome"] == "running":  # the loop ran past the limit without a verdict
+        metrics["outcome"] = "timeout"
+    robot = nav.robot_log.FindLog(root)
+    peds = nav.pedestrian_log.FindLog(root)
+    t = robot.sample_times()
+    traj = np.column_stack([t, robot.data().T])
+    columns = ["t", "x", "y", "yaw", "v", "w"]
+    if peds.data().shape[0]:
+        pd = peds.data().T.reshape(len(t), -1, 4)[:, :, :2].reshape(len(t), -1)
+        traj = np.column_stack([traj, pd])
+        for i in range(pd.shape[1] // 2):
+            columns += [f"ped{i}_x", f"ped{i}_y"]
+    per_component = {key: _stats([dt for _, dt in samples]) for key, samples in times.items()}
+    # The control cycle of scan k: the k-th call of every system but the planner (they all run
+    # once per scan, at the scan rate).
+    loops = [v for key, v in times.items() if key != "planner"]
+    n_cycles = min((len(v) for v in loops), default=0)
+    cycle = [sum(v[i][1] for v in loops) for i in range(n_cycles)]
+    compute = _stats(cycle)
+    compute["per_component"] = per_component
+    sim_time = float(root.get_time())
+    return EpisodeResult(
+        scenario=scenario.name,
+        method=method,
+        seed=seed,
+        outcome=metrics["outcome"],
+        time_to_goal=metrics["time_to_goal"],
+        path_length=metrics["path_length"],
+        min_pedestrian_distance=metrics["min_pedestrian_distance"],
+        min_static_clearance=metrics["min_static_clearance"],
+        personal_space_time=metrics["personal_space_time"],
+        danger_rate=metrics["danger_rate"],
+        impact_speed=metrics["impact_speed"],
+        mean_abs_dw_dt=metrics["mean_abs_dw_dt"],
+        compute_ms=compute,
+        sim_time_s=sim_time,
+        wall_time_s=wall,
+        trajectory=traj,
+        trajectory_columns=columns,
+        track_rows=track_rows,
+    )
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _csv_text(header: list, rows) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
+    return buf.getvalue()
+
+
+def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
+    """Write ``result.json``, ``trajectory.csv`` and ``tracks.csv`` (atomically) to out_dir."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    _atomic_write(out / "result.json", json.dumps(result.to_dict(), indent=2) + "\n")
+    _atomic_write(
+        out / "trajectory.csv",
+        _csv_text(result.trajectory_columns, (list(map(float, r)) for r in result.trajectory)),
+    )
+    cov = [f"c{i}{j}" for i in range(4) for j in range(4)]
+    rows = ([float(r[0]), int(r[1]), *map(float, r[2:])] for r in result.track_rows)
+    _atomic_write(out / "tracks.csv", _csv_text(["t", "id", "px", "py", "vx", "vy", *cov], rows))
+    return {name: out / name for name in ("result.json", "trajectory.csv", "tracks.csv")}

@@ -1,0 +1,183 @@
+"""The navigation diagram: world + sensors + perception + planner/follower + GVO + controller.
+
+``build_navigation_diagram(scenario, method="gvo_rrt", seed=0)`` wires, per DESIGN.md:
+
+    world (MultibodyPlant + SceneGraph) -> Odometry (robot_pose, robot_velocity)
+                                        -> Lidar2D (scan) -> LidarClusterer <-> KalmanTracker
+    method "gvo_rrt": static_map -> RRTStarPlanner -> path -> KlancarFollower -> reference_action
+    method "gvo":     GoalReference (straight at the goal)   -> reference_action
+    reference_action, static_points, tracks -> GVOSelector -> command -> DiffDriveController
+    EpisodeMonitor (ground truth only) -> outcome
+
+Navigation systems read only ``scan``, ``robot_pose``/``robot_velocity`` and each other's
+outputs; ground truth (``scan_truth``, the plant's true state) reaches only the EpisodeMonitor
+and loggers (a test walks the connections).
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, VectorLogSink
+
+from drake_nav.scenario import Scenario
+from drake_nav.stack import add_perception
+from drake_nav.systems.diff_drive import DiffDriveController
+from drake_nav.systems.follower import KlancarFollower
+from drake_nav.systems.goal_reference import GoalReference
+from drake_nav.systems.gvo import GVOSelector
+from drake_nav.systems.lidar import Lidar2D
+from drake_nav.systems.monitor import EpisodeMonitor
+from drake_nav.systems.odometry import Odometry
+from drake_nav.systems.perception import KalmanTracker, LidarClusterer
+from drake_nav.systems.planner import RRTStarPlanner
+from drake_nav.world import World, add_lidar, build_world
+
+__all__ = ["METHODS", "NAVIGATION_SYSTEMS", "NavigationDiagram", "build_navigation_diagram"]
+
+METHODS = ("gvo_rrt", "gvo")
+
+#: Names of the systems that make navigation decisions (they must not read ground truth).
+NAVIGATION_SYSTEMS = (
+    "lidar_clusterer",
+    "kalman_tracker",
+    "rrt_star_planner",
+    "klancar_follower",
+    "goal_reference",
+    "gvo_selector",
+    "diff_drive_controller",
+)
+
+#: Period (s) of the ground-truth trajectory log (the monitor's rate).
+MONITOR_PERIOD = 0.01
+
+
+@dc.dataclass
+class NavigationDiagram:
+    """The built diagram and the handles the episode runner needs."""
+
+    diagram: Diagram
+    world: World
+    method: str
+    lidar: Lidar2D
+    odometry: Odometry
+    clusterer: LidarClusterer
+    tracker: KalmanTracker
+    planner: RRTStarPlanner | None
+    follower: KlancarFollower | None
+    reference: GoalReference | None
+    gvo: GVOSelector
+    controller: DiffDriveController
+    monitor: EpisodeMonitor
+    robot_log: VectorLogSink
+    pedestrian_log: VectorLogSink
+
+    def timed_systems(self) -> dict:
+        """The systems whose update callbacks the runner times, by name."""
+        out = {
+            "lidar": self.lidar,
+            "odometry": self.odometry,
+            "clusterer": self.clusterer,
+            "tracker": self.tracker,
+            "gvo": self.gvo,
+        }
+        if self.planner is not None:
+            out["planner"] = self.planner
+        if self.follower is not None:
+            out["follower"] = self.follower
+        if self.reference is not None:
+            out["reference"] = self.reference
+        return out
+
+
+def build_navigation_diagram(
+    scenario: Scenario, method: str = "gvo_rrt", seed: int = 0, meshcat=None
+) -> NavigationDiagram:
+    """Wire the whole stack for ``method`` (``gvo_rrt``: the paper's scheme; ``gvo``: the
+    paper's baseline, GVO with the reference pointing at the goal)."""
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    if seed < 0:
+        raise ValueError(f"seed = {seed!r}: must be >= 0")
+    p = scenario.params
+    period = p.lidar.period
+    b = DiagramBuilder()
+    world = build_world(b, scenario, seed=seed)
+    controller = b.AddNamedSystem(
+        "diff_drive_controller", DiffDriveController(p.platform, world.wheel_actuator_names)
+    )
+    odometry = b.AddNamedSystem(
+        "odometry",
+        Odometry(world.base_body.index(), p.odometry, np.array(scenario.robot.start), seed),
+    )
+    b.Connect(world.plant.get_body_poses_output_port(), odometry.GetInputPort("body_poses"))
+    b.Connect(
+        world.plant.get_body_spatial_velocities_output_port(),
+        odometry.GetInputPort("body_spatial_velocities"),
+    )
+    lidar = add_lidar(b, world, seed=seed)
+    clusterer, tracker = add_perception(b, world, lidar, odometry)
+    goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
+    planner = follower = reference = None
+    if method == "gvo_rrt":
+        kappa_max = p.platform.w_max / p.follower.v_cruise
+        planner = b.AddNamedSystem(
+            "rrt_star_planner",
+            RRTStarPlanner(p.planner, p.platform.robot_radius, kappa_max, period, seed),
+        )
+        b.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
+        b.Connect(odometry.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
+        b.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
+        follower = b.AddNamedSystem(
+            "klancar_follower",
+            KlancarFollower(p.follower, p.platform, scenario.robot.goal_tolerance, period),
+        )
+        b.Connect(planner.GetOutputPort("path"), follower.GetInputPort("path"))
+        b.Connect(odometry.GetOutputPort("robot_pose"), follower.GetInputPort("robot_pose"))
+        reference_port = follower.GetOutputPort("reference_action")
+    else:
+        reference = b.AddNamedSystem(
+            "goal_reference",
+            GoalReference(p.follower, p.platform, scenario.robot.goal_tolerance, period),
+        )
+        b.Connect(odometry.GetOutputPort("robot_pose"), reference.GetInputPort("robot_pose"))
+        b.Connect(goal.get_output_port(), reference.GetInputPort("goal"))
+        reference_port = reference.GetOutputPort("reference_action")
+    gvo = b.AddNamedSystem("gvo_selector", GVOSelector(p.gvo, p.platform, period))
+    b.Connect(reference_port, gvo.GetInputPort("reference_action"))
+    b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
+    b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
+    b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
+    b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
+    b.Connect(gvo.GetOutputPort("command"), controller.GetInputPort("command"))
+    b.Connect(controller.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
+    monitor = b.AddNamedSystem("episode_monitor", EpisodeMonitor(scenario, MONITOR_PERIOD))
+    b.Connect(world.robot_truth, monitor.GetInputPort("robot_state"))
+    b.Connect(world.pedestrian_truth, monitor.GetInputPort("pedestrian_states"))
+    robot_log = LogVectorOutput(world.robot_truth, b, MONITOR_PERIOD)
+    robot_log.set_name("robot_truth_log")
+    ped_log = LogVectorOutput(world.pedestrian_truth, b, MONITOR_PERIOD)
+    ped_log.set_name("pedestrian_truth_log")
+    if meshcat is not None:
+        from drake_nav.visualization import add_world_visualization
+
+        add_world_visualization(b, world, meshcat, lidar=lidar)
+    diagram = b.Build()
+    diagram.set_name(f"navigation_{method}")
+    return NavigationDiagram(
+        diagram,
+        world,
+        method,
+        lidar,
+        odometry,
+        clusterer,
+        tracker,
+        planner,
+        follower,
+        reference,
+        gvo,
+        controller,
+        monitor,
+        robot_log,
+        ped_log,
+    )

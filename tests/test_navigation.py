@@ -1,0 +1,179 @@
+"""The navigation diagram, EpisodeMonitor, episodes and `drake-nav run`."""
+
+import json
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_nav import load_scenario, scenario_from_string
+from drake_nav.cli import main
+from drake_nav.episode import run_episode, write_episode
+from drake_nav.navigation import NAVIGATION_SYSTEMS, build_navigation_diagram
+from drake_nav.systems.monitor import OUTCOMES, EpisodeMonitor, metrics_from_state
+
+# Where a navigation system may take its inputs from (system name, output port name).
+ALLOWED_SOURCES = {
+    ("lidar", "scan"),
+    ("odometry", "robot_pose"),
+    ("odometry", "robot_velocity"),
+    ("goal", "y0"),
+    ("lidar_clusterer", "static_points"),
+    ("lidar_clusterer", "static_map"),
+    ("lidar_clusterer", "clusters"),
+    ("kalman_tracker", "tracks"),
+    ("rrt_star_planner", "path"),
+    ("klancar_follower", "reference_action"),
+    ("goal_reference", "reference_action"),
+    ("gvo_selector", "command"),
+}
+
+
+@pytest.mark.parametrize("method", ["gvo_rrt", "gvo"])
+def test_no_navigation_system_reads_ground_truth(method):
+    nav = build_navigation_diagram(load_scenario("head_on"), method)
+    seen = set()
+    for (system, _port), (src, src_port) in nav.diagram.connection_map().items():
+        if system.get_name() in NAVIGATION_SYSTEMS:
+            source = (src.get_name(), src.get_output_port(src_port).get_name())
+            assert source in ALLOWED_SOURCES, (system.get_name(), source)
+            seen.add(system.get_name())
+    expected = {"lidar_clusterer", "kalman_tracker", "gvo_selector", "diff_drive_controller"}
+    expected |= (
+        {"rrt_star_planner", "klancar_follower"} if method == "gvo_rrt" else {"goal_reference"}
+    )
+    assert expected <= seen
+
+
+def test_scan_to_command_latency_is_below_one_period():
+    s = load_scenario("head_on")
+    nav = build_navigation_diagram(s, "gvo_rrt")
+    sim = Simulator(nav.diagram)
+    period = s.params.lidar.period
+    root = sim.get_context()
+    for k in (10, 11, 30):
+        scan_time = k * period
+        sim.AdvanceTo(scan_time + 0.006)
+        scan = nav.lidar.GetOutputPort("scan").Eval(nav.lidar.GetMyContextFromRoot(root))
+        tracks = nav.tracker.GetOutputPort("tracks").Eval(nav.tracker.GetMyContextFromRoot(root))
+        diag = nav.gvo.GetOutputPort("diagnostics").Eval(nav.gvo.GetMyContextFromRoot(root))
+        assert scan.t == pytest.approx(scan_time)
+        assert tracks.t == pytest.approx(scan_time)  # tracked in the same instant
+        latency = diag.t - scan.t
+        assert 0 < latency < period and latency == pytest.approx(0.005)
+
+
+def test_monitor_system_catches_a_collision_and_a_success():
+    s = scenario_from_string(
+        "world: {bounds: [0, 0, 6, 6]}\nrobot: {start: [1, 1, 0], goal: [5, 5]}\n"
+        "pedestrians: [{waypoints: [[3, 3]], speed: 1.0}]\n"
+    )
+    for robot, peds, outcome in (
+        ([2.6, 3.0, 0.0, 0.5, 0.0], [3.0, 3.0, 0, 0], "collision"),  # footprints overlap
+        ([0.1, 3.0, 0.0, 0.3, 0.0], [3.0, 3.0, 0, 0], "collision"),  # in the west wall
+        ([5.0, 5.1, 0.0, 0.0, 0.0], [3.0, 3.0, 0, 0], "success"),
+        ([1.0, 1.0, 0.0, 0.0, 0.0], [3.0, 3.0, 0, 0], "running"),
+    ):
+        dut = EpisodeMonitor(s, 0.01)
+        context = dut.CreateDefaultContext()
+        dut.GetInputPort("robot_state").FixValue(context, np.array(robot, float))
+        dut.GetInputPort("pedestrian_states").FixValue(context, np.array(peds, float))
+        context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
+        m = metrics_from_state(dut.GetOutputPort("metrics").Eval(context))
+        assert m["outcome"] == outcome
+        if outcome == "collision":
+            assert m["impact_speed"] == pytest.approx(robot[3])
+    assert OUTCOMES[0] == "running"
+
+
+def test_a_person_from_behind_collides_and_is_caught():
+    """The lidar is blind behind: a fast person catching up hits the robot."""
+    s = scenario_from_string(
+        "time_limit: 20\nworld: {bounds: [0, 0, 12, 8]}\n"
+        "robot: {start: [1.5, 4, 0], goal: [11, 4]}\n"
+        "pedestrians: [{waypoints: [[0.4, 4], [11.5, 4]], speed: 1.5, sway: 0.0}]\n"
+    )
+    r = run_episode(s, "gvo", seed=0)
+    assert r.outcome == "collision"
+    assert r.impact_speed is not None and r.impact_speed >= 0
+    assert r.sim_time_s < 10.0  # the episode ended there
+
+
+@pytest.mark.parametrize("name", ["empty_room", "head_on", "crossing"])
+def test_builtin_scenarios_succeed_with_gvo_rrt(name):
+    for seed in range(3):
+        r = run_episode(load_scenario(name), "gvo_rrt", seed=seed)
+        assert r.outcome == "success", (name, seed, r.to_dict())
+        assert r.impact_speed is None
+        assert r.compute_ms["p99"] <= 66.0  # one scan period
+        if r.min_pedestrian_distance is not None:
+            assert r.min_pedestrian_distance > 0.0
+
+
+def test_same_seed_gives_byte_identical_trajectories(tmp_path):
+    s = load_scenario("crossing")
+    for k in (0, 1):
+        write_episode(run_episode(s, "gvo_rrt", seed=4), tmp_path / f"run{k}")
+    a = (tmp_path / "run0" / "trajectory.csv").read_bytes()
+    b = (tmp_path / "run1" / "trajectory.csv").read_bytes()
+    assert a == b and len(a) > 10_000
+    other = run_episode(s, "gvo_rrt", seed=5)
+    write_episode(other, tmp_path / "run2")
+    assert (tmp_path / "run2" / "trajectory.csv").read_bytes() != a
+
+
+RESULT_KEYS = {
+    "scenario",
+    "method",
+    "seed",
+    "outcome",
+    "time_to_goal",
+    "path_length",
+    "min_pedestrian_distance",
+    "min_static_clearance",
+    "personal_space_time",
+    "danger_rate",
+    "impact_speed",
+    "sim_time_s",
+    "wall_time_s",
+    "compute_ms",
+}
+
+
+def test_cli_run_writes_its_files(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "crossing", "--method", "gvo", "--seed", "2", "--out", str(out)]) == 0
+    assert "crossing gvo seed 2: success" in capsys.readouterr().out
+    result = json.loads((out / "result.json").read_text())
+    assert RESULT_KEYS <= set(result)
+    assert result["outcome"] == "success" and result["time_to_goal"] > 0
+    assert {"p50", "p99", "per_component"} <= set(result["compute_ms"])
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert header == ["t", "x", "y", "yaw", "v", "w", "ped0_x", "ped0_y"]
+    rows = (out / "trajectory.csv").read_text().splitlines()[1:]
+    times = np.array([float(r.split(",")[0]) for r in rows])
+    np.testing.assert_allclose(np.diff(times), 0.01, atol=1e-9)  # the monitor's rate
+    tracks = (out / "tracks.csv").read_text().splitlines()
+    assert tracks[0].split(",")[:6] == ["t", "id", "px", "py", "vx", "vy"]
+    assert len(tracks[0].split(",")) == 6 + 16 and len(tracks) > 10
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["no_such_scenario"], "no built-in scenario of that name"),
+        (["head_on", "--method", "dwa"], "--method = 'dwa': must be one of gvo_rrt, gvo"),
+        (["head_on", "--seed", "-2"], "--seed = -2: must be >= 0"),
+        (["head_on", "--record", "x.gif"], "--record = 'x.gif': must end in .html"),
+    ],
+)
+def test_cli_run_bad_input(args, message, capsys):
+    assert main(["run", *args]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_cli_run_out_must_be_a_directory(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["run", "head_on", "--out", str(f)]) == 2
+    assert "exists and is not a directory" in capsys.readouterr().err
