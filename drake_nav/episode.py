@@ -159,7 +159,7 @@ def run_episode(
         while True:
             k += 1
             t_next = min(k * period, scenario.time_limit + 0.011)
-            sim.AdvanceTo(t_next)
+            status = sim.AdvanceTo(t_next)
             tracks = nav.tracker.GetOutputPort("tracks").Eval(tr_ctx)
             if tracks.t > last_t:
                 last_t = tracks.t
@@ -168,6 +168,8 @@ def run_episode(
                         [tracks.t, int(tracks.ids[i]), *tracks.means[i], *tracks.covs[i].ravel()]
                     )
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
+            if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+                break  # the EpisodeMonitor decided the outcome
             if state[0] != 0 or t_next >= scenario.time_limit + 0.01:
                 break
         wall = time.perf_counter() - start

@@ -159,9 +159,25 @@ def build_navigation_diagram(
     ped_log = LogVectorOutput(world.pedestrian_truth, b, MONITOR_PERIOD)
     ped_log.set_name("pedestrian_truth_log")
     if meshcat is not None:
-        from drake_nav.visualization import add_world_visualization
+        from drake_nav.visualization import NavigationOverlay, add_world_visualization
 
-        add_world_visualization(b, world, meshcat, lidar=lidar)
+        add_world_visualization(
+            b, world, meshcat, lidar=lidar, beam_classes=clusterer.GetOutputPort("beam_classes")
+        )
+        overlay = b.AddNamedSystem("navigation_overlay", NavigationOverlay(meshcat, period))
+        if planner is not None:
+            b.Connect(planner.GetOutputPort("path"), overlay.GetInputPort("path"))
+        else:
+            from pydrake.common.value import AbstractValue
+            from pydrake.systems.primitives import ConstantValueSource
+
+            from drake_nav.messages import Path
+
+            none = b.AddSystem(ConstantValueSource(AbstractValue.Make(Path.failed("none"))))
+            b.Connect(none.get_output_port(), overlay.GetInputPort("path"))
+        b.Connect(tracker.GetOutputPort("tracks"), overlay.GetInputPort("tracks"))
+        b.Connect(odometry.GetOutputPort("robot_pose"), overlay.GetInputPort("robot_pose"))
+        b.Connect(gvo.GetOutputPort("command"), overlay.GetInputPort("command"))
     diagram = b.Build()
     diagram.set_name(f"navigation_{method}")
     return NavigationDiagram(

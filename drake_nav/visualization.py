@@ -33,6 +33,7 @@ from drake_nav.messages import ScanTruth
 
 __all__ = [
     "RECORDING_FPS",
+    "NavigationOverlay",
     "ScanPointsVisualizer",
     "add_world_visualization",
     "look_at_room",
@@ -91,8 +92,10 @@ class ScanPointsVisualizer(LeafSystem):
         height: float = 0.30,
         offset: float = 1e-3,
         path: str = "/drake_nav/scan",
+        by_classes: bool = False,
     ):
         super().__init__()
+        self._by_classes = by_classes
         if stride < 1:
             raise ValueError(f"stride = {stride!r}: must be >= 1")
         self._meshcat = meshcat
@@ -102,6 +105,11 @@ class ScanPointsVisualizer(LeafSystem):
         self._path = path
         empty = ScanTruth(np.full((num_beams, 2), np.nan), np.full(num_beams, -1))
         self.DeclareAbstractInputPort("scan_truth", AbstractValue.Make(empty))
+        # With by_classes, colours come from the clusterer's beam classes (0 static,
+        # 1 dynamic) instead of the truth labels; positions are the truth hit points.
+        self.DeclareAbstractInputPort(
+            "beam_classes", AbstractValue.Make(np.full(num_beams, -1, np.int64))
+        )
         # Which colour each drawn beam showed at the last publish (-1: none), so a publish
         # only moves the spheres that show something or must be parked.
         self._drawn = self.DeclareAbstractState(
@@ -117,14 +125,18 @@ class ScanPointsVisualizer(LeafSystem):
 
     _KINDS = (("static", STATIC_RGBA), ("pedestrian", PEDESTRIAN_RGBA))
 
-    def _classes(self, truth: ScanTruth) -> np.ndarray:
+    def _classes(self, context: Context, truth: ScanTruth) -> np.ndarray:
         labels = truth.labels[self._beams]
+        if self._by_classes:
+            classes = np.asarray(self.get_input_port(1).Eval(context))
+            if len(classes) == len(truth.labels):
+                return np.where(labels < 0, -1, classes[self._beams])
         return np.where(labels < 0, -1, np.where(labels == ScanTruth.STATIC, 0, 1))
 
     def _publish(self, context: Context) -> EventStatus:
         truth: ScanTruth = self.get_input_port(0).Eval(context)
         before = context.get_abstract_state(int(self._drawn)).get_value()
-        now = self._classes(truth)
+        now = self._classes(context, truth)
         t = context.get_time()
         for k, i in enumerate(self._beams):
             for c, (kind, _) in enumerate(self._KINDS):
@@ -142,7 +154,100 @@ class ScanPointsVisualizer(LeafSystem):
 
     def _remember(self, context: Context, state) -> None:
         truth: ScanTruth = self.get_input_port(0).Eval(context)
-        state.get_mutable_abstract_state(int(self._drawn)).set_value(self._classes(truth))
+        state.get_mutable_abstract_state(int(self._drawn)).set_value(self._classes(context, truth))
+
+
+class NavigationOverlay(LeafSystem):
+    """Draws the planner's spline, the tracks' 68% ellipses and the GVO's chosen arc.
+
+    Publishes at the control rate after the GVO (offset ``offset``). Every layer is a pool of
+    pre-allocated small spheres moved (or parked below the floor) at each publish, so recorded
+    replays animate them: ``path_points`` along the spline, ``ellipse_points`` on each of up to
+    ``max_tracks`` confirmed tracks' 68% ellipse (Mahalanobis d^2 = 2.30), ``arc_points`` along
+    the commanded arc over ``arc_time`` seconds (paper eq. 7-8).
+
+    .. pydrake_system::
+
+        name: NavigationOverlay
+        input_ports:
+        - path
+        - tracks
+        - robot_pose
+        - command
+    """
+
+    def __init__(
+        self,
+        meshcat: Meshcat,
+        period: float,
+        *,
+        offset: float = 6e-3,
+        height: float = 0.05,
+        path_points: int = 120,
+        max_tracks: int = 8,
+        ellipse_points: int = 24,
+        arc_points: int = 16,
+        arc_time: float = 2.0,
+        root: str = "/drake_nav/overlay",
+    ):
+        super().__init__()
+        from drake_nav.messages import Path as PathMsg
+        from drake_nav.messages import Tracks
+
+        self._meshcat, self._z, self._root = meshcat, height, root
+        self._n_path, self._n_tracks, self._n_ell = path_points, max_tracks, ellipse_points
+        self._n_arc, self._arc_time = arc_points, arc_time
+        self.DeclareAbstractInputPort("path", AbstractValue.Make(PathMsg.failed("none")))
+        self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
+        self.DeclareVectorInputPort("robot_pose", 3)
+        self.DeclareVectorInputPort("command", 2)
+        self.DeclarePeriodicPublishEvent(period, offset, self._publish)
+        for name, n, radius, rgba in (
+            ("path", path_points, 0.025, Rgba(0.9, 0.1, 0.1, 1.0)),
+            ("ellipse", max_tracks * ellipse_points, 0.02, Rgba(0.95, 0.8, 0.1, 1.0)),
+            ("arc", arc_points, 0.03, Rgba(0.1, 0.8, 0.2, 1.0)),
+        ):
+            for i in range(n):
+                meshcat.SetObject(f"{root}/{name}/{i}", Sphere(radius), rgba)
+                meshcat.SetTransform(f"{root}/{name}/{i}", _PARKED)
+
+    def _place(self, layer: str, xy: np.ndarray, capacity: int, t: float) -> None:
+        for i in range(capacity):
+            X = RigidTransform([xy[i, 0], xy[i, 1], self._z]) if i < len(xy) else _PARKED
+            self._meshcat.SetTransform(f"{self._root}/{layer}/{i}", X, t)
+
+    def _publish(self, context: Context) -> EventStatus:
+        from drake_nav.algorithms.kinematics import arc_poses
+
+        t = context.get_time()
+        path = self.get_input_port(0).Eval(context)
+        xy = np.zeros((0, 2))
+        if path.status == "ok" and len(path.x) >= 2:
+            s = np.linspace(0.0, path.s[-1], self._n_path)
+            xy = np.column_stack([np.interp(s, path.s, path.x), np.interp(s, path.s, path.y)])
+        self._place("path", xy, self._n_path, t)
+        tracks = self.get_input_port(1).Eval(context)
+        ring = np.sqrt(2.30) * np.column_stack(
+            [
+                np.cos(np.linspace(0, 2 * np.pi, self._n_ell, endpoint=False)),
+                np.sin(np.linspace(0, 2 * np.pi, self._n_ell, endpoint=False)),
+            ]
+        )
+        points = []
+        for i in np.flatnonzero(tracks.confirmed)[: self._n_tracks]:
+            cov = tracks.covs[i][:2, :2]
+            L = np.linalg.cholesky(cov + 1e-12 * np.eye(2))
+            points.append(tracks.means[i, :2] + ring @ L.T)
+        ell = np.vstack(points) if points else np.zeros((0, 2))
+        self._place("ellipse", ell, self._n_tracks * self._n_ell, t)
+        pose = self.get_input_port(2).Eval(context)
+        v, w = self.get_input_port(3).Eval(context)
+        arc = np.zeros((0, 2))
+        if np.all(np.isfinite(pose)) and np.isfinite(v) and np.isfinite(w):
+            times = np.linspace(0.0, self._arc_time, self._n_arc)
+            arc = arc_poses(np.asarray(pose, float), v, w, times)[:, :2]
+        self._place("arc", arc, self._n_arc, t)
+        return EventStatus.Succeeded()
 
 
 def look_at_room(meshcat: Meshcat, bounds: list[float]) -> None:
@@ -164,6 +269,7 @@ def add_world_visualization(
     lidar=None,
     scan_stride: int = 5,
     publish_period: float = 1.0 / RECORDING_FPS,
+    beam_classes=None,
 ) -> MeshcatVisualizer:
     """Draw the world's illustration geometry, and the lidar's scan points if given.
 
@@ -174,6 +280,8 @@ def add_world_visualization(
         lidar: a :class:`drake_nav.systems.lidar.Lidar2D` whose ``scan_truth`` to draw.
         scan_stride: draw every scan_stride-th beam.
         publish_period: s, the geometry's publish period.
+        beam_classes: an output port of per-beam classes (the clusterer's): the points are
+            then coloured static / dynamic as perception sees them, not by truth label.
     """
     params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=publish_period)
     visualizer = MeshcatVisualizer.AddToBuilder(builder, world.scene_graph, meshcat, params)
@@ -188,9 +296,13 @@ def add_world_visualization(
                 lidar_params.period,
                 stride=scan_stride,
                 height=lidar_params.mount_height,
+                offset=3e-3 if beam_classes is not None else 1e-3,
+                by_classes=beam_classes is not None,
             ),
         )
         builder.Connect(lidar.GetOutputPort("scan_truth"), points.GetInputPort("scan_truth"))
+        if beam_classes is not None:
+            builder.Connect(beam_classes, points.GetInputPort("beam_classes"))
     return visualizer
 
 

@@ -127,3 +127,21 @@ def test_scan_overlay_draws_truth_points_live():
     assert np.isfinite(r.final_pose).all()
     assert meshcat.HasPath("/drake_nav/scan/static/0")
     assert meshcat.HasPath("/drake_nav/scan/pedestrian/0")
+
+
+def test_run_replay_animates_every_navigation_layer(tmp_path):
+    from drake_nav.episode import run_episode
+
+    s = scenario_from_string(SCENE.replace("world:", "time_limit: 2.0\nworld:"))
+    path = tmp_path / "run.html"
+    r = run_episode(s, "gvo_rrt", seed=0, meshcat=make_meshcat(port=0), record=path)
+    assert r.outcome == "timeout"
+    tracks = animation_tracks(path.read_text())
+    for layer, at_least in (("path", 10), ("ellipse", 10), ("arc", 10)):
+        objects = [p for p in tracks if p.startswith(f"/drake_nav/overlay/{layer}/")]
+        assert objects, layer
+        keyed = sorted({f for p in objects for f in tracks[p]})
+        assert len(keyed) >= at_least, (layer, len(keyed))
+    # The scan is coloured by the clusterer's classes: the person's beams turn "dynamic".
+    people = [p for p in tracks if p.startswith("/drake_nav/scan/pedestrian/")]
+    assert people

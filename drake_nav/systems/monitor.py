@@ -1,7 +1,7 @@
 """EpisodeMonitor: outcome and metrics of an episode, from ground truth only."""
 
 import numpy as np
-from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
+from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
 from drake_nav.scenario import Scenario, static_distance
 
@@ -41,8 +41,8 @@ class EpisodeMonitor(LeafSystem):
     cylinders), so filtered contacts do not hide anything. Outcome: ``success`` when the robot
     centre is within ``goal_tolerance`` of the goal before ``time_limit`` without a collision,
     ``collision`` when the robot's footprint (radius ``robot_radius``) touches a static obstacle
-    or a person, ``timeout`` at ``time_limit``; once decided it is frozen and the episode
-    runner stops the simulation.
+    or a person, ``timeout`` at ``time_limit``; once decided it is frozen and the update returns
+    ``EventStatus.ReachedTermination``, which ends ``Simulator.AdvanceTo`` there.
 
     .. pydrake_system::
 
@@ -77,10 +77,10 @@ class EpisodeMonitor(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("metrics", self._state)
 
-    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+    def _update(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         x = context.get_discrete_state_vector().value().copy()
         if x[_OUT] != 0:
-            return
+            return EventStatus.ReachedTermination(self, OUTCOMES[int(x[_OUT])])
         t = context.get_time()
         robot = self.GetInputPort("robot_state").Eval(context)
         peds = np.asarray(self.GetInputPort("pedestrian_states").Eval(context)).reshape(-1, 4)
@@ -110,6 +110,9 @@ class EpisodeMonitor(LeafSystem):
         elif t >= self._scenario.time_limit:
             x[_OUT], x[_T_OUT] = OUTCOMES.index("timeout"), t
         discrete_state.set_value(x)
+        if x[_OUT] != 0:  # decided: the simulation stops here
+            return EventStatus.ReachedTermination(self, OUTCOMES[int(x[_OUT])])
+        return EventStatus.Succeeded()
 
 
 def metrics_from_state(x: np.ndarray) -> dict:
