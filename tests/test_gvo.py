@@ -167,63 +167,21 @@ def test_system_fixvalue_eval():
 
 
 # --- closed loop: world, lidar, perception, a straight-to-goal reference, GVO ---------------
-
-
-def run_closed_loop(name, seed, duration=22.0):
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
-
-    from drake_nav.stack import add_perception
-    from drake_nav.systems.diff_drive import DiffDriveController
-    from drake_nav.systems.goal_reference import GoalReference
-    from drake_nav.systems.odometry import Odometry
-    from drake_nav.world import add_lidar, build_world
-
-    s = load_scenario(name)
-    p = s.params
-    b = DiagramBuilder()
-    world = build_world(b, s, seed=seed)
-    ctrl = b.AddSystem(DiffDriveController(p.platform, world.wheel_actuator_names))
-    odo = b.AddSystem(Odometry(world.base_body.index(), p.odometry, np.array(s.robot.start), seed))
-    b.Connect(world.plant.get_body_poses_output_port(), odo.GetInputPort("body_poses"))
-    b.Connect(
-        world.plant.get_body_spatial_velocities_output_port(),
-        odo.GetInputPort("body_spatial_velocities"),
-    )
-    lidar = add_lidar(b, world, seed=seed)
-    clusterer, tracker = add_perception(b, world, lidar, odo)
-    ref = b.AddSystem(
-        GoalReference(p.follower, p.platform, s.robot.goal_tolerance, p.lidar.period)
-    )
-    goal = b.AddSystem(ConstantVectorSource(np.array(s.robot.goal)))
-    b.Connect(odo.GetOutputPort("robot_pose"), ref.GetInputPort("robot_pose"))
-    b.Connect(goal.get_output_port(), ref.GetInputPort("goal"))
-    gvo = b.AddSystem(GVOSelector(p.gvo, p.platform, p.lidar.period))
-    b.Connect(ref.GetOutputPort("reference_action"), gvo.GetInputPort("reference_action"))
-    b.Connect(odo.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
-    b.Connect(odo.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
-    b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
-    b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
-    b.Connect(gvo.GetOutputPort("command"), ctrl.GetInputPort("command"))
-    b.Connect(ctrl.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
-    robot_log = LogVectorOutput(world.robot_truth, b, 0.02)
-    ped_log = LogVectorOutput(world.pedestrian_truth, b, 0.02)
-    diagram = b.Build()
-    sim = Simulator(diagram)
-    sim.AdvanceTo(duration)
-    R = robot_log.FindLog(sim.get_context()).data().T
-    P = ped_log.FindLog(sim.get_context()).data().T
-    return s, R, P
+# (the navigation diagram's "gvo" method is exactly that minimal diagram)
 
 
 @pytest.mark.parametrize("name", ["head_on", "crossing"])
 @pytest.mark.parametrize("seed", [0, 1])
 def test_closed_loop_keeps_its_distance_and_reaches_the_goal(name, seed):
-    s, R, P = run_closed_loop(name, seed)
-    # Ground truth: the true surface-to-surface distance to the person, and to the goal.
-    gap = (
-        np.hypot(R[:, 0] - P[:, 0], R[:, 1] - P[:, 1]) - PL.robot_radius - s.pedestrians[0].radius
-    )
+    from drake_nav.episode import run_episode
+
+    s = load_scenario(name)
+    r = run_episode(s, "gvo", seed=seed)
+    # Ground truth, from the logged trajectory (not the monitor's own figures): the true
+    # surface-to-surface distance to the person, and the distance to the goal.
+    T = r.trajectory
+    x, y, px, py = T[:, 1], T[:, 2], T[:, 6], T[:, 7]
+    gap = np.hypot(x - px, y - py) - PL.robot_radius - s.pedestrians[0].radius
     assert np.min(gap) >= 0.2
-    to_goal = np.hypot(R[:, 0] - s.robot.goal[0], R[:, 1] - s.robot.goal[1])
-    assert np.min(to_goal) <= s.robot.goal_tolerance
+    assert np.min(np.hypot(x - s.robot.goal[0], y - s.robot.goal[1])) <= s.robot.goal_tolerance
+    assert r.outcome == "success"

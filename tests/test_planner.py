@@ -218,46 +218,20 @@ def test_planner_waits_for_a_map_and_ignores_a_nan_pose():
     assert dut.GetOutputPort("path").Eval(context).status == "none"
 
 
-def test_planner_in_the_perception_diagram():
-    """Diagram: world + lidar + perception + planner on head_on; the path clears the truth."""
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    from drake_nav.stack import add_perception
-    from drake_nav.systems.diff_drive import DiffDriveController
-    from drake_nav.systems.odometry import Odometry
-    from drake_nav.world import add_lidar, build_world
+def test_planner_in_the_navigation_diagram():
+    """Diagram: the full stack on head_on; the first plan clears the true geometry."""
+    from drake_nav.navigation import build_navigation_diagram
 
     s = load_scenario("head_on")
-    builder = DiagramBuilder()
-    world = build_world(builder, s)
-    ctrl = builder.AddSystem(DiffDriveController(s.params.platform, world.wheel_actuator_names))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
-    builder.Connect(zero.get_output_port(), ctrl.GetInputPort("command"))
-    builder.Connect(ctrl.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
-    odo = builder.AddSystem(
-        Odometry(world.base_body.index(), s.params.odometry, np.array(s.robot.start))
-    )
-    builder.Connect(world.plant.get_body_poses_output_port(), odo.GetInputPort("body_poses"))
-    builder.Connect(
-        world.plant.get_body_spatial_velocities_output_port(),
-        odo.GetInputPort("body_spatial_velocities"),
-    )
-    lidar = add_lidar(builder, world)
-    clusterer, _ = add_perception(builder, world, lidar, odo)
-    planner = builder.AddSystem(RRTStarPlanner(s.params.planner, 0.177, KAPPA, 1 / 15))
-    goal = builder.AddSystem(ConstantVectorSource(np.array(s.robot.goal)))
-    builder.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
-    builder.Connect(odo.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
-    builder.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
-    diagram = builder.Build()
-    sim = Simulator(diagram)
+    nav = build_navigation_diagram(s, "gvo_rrt")
+    sim = Simulator(nav.diagram)
     sim.AdvanceTo(0.5)
+    planner = nav.planner
     path = planner.GetOutputPort("path").Eval(planner.GetMyContextFromRoot(sim.get_context()))
     assert path.status == "ok", path.reason
     xy = np.column_stack([path.x, path.y])
     assert np.min(static_distance(s, xy)) > 0.177
-    assert path.t == pytest.approx(0.0, abs=0.01)  # planned on the first scan's map
+    assert path.t == pytest.approx(0.003, abs=1e-6)  # planned on the first scan's map
 
 
 # --- CLI -------------------------------------------------------------------------------------
