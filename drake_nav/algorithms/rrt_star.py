@@ -173,6 +173,7 @@ class Tree:
     heading: np.ndarray  # (N,) rad, angle of the edge parent -> node (root: robot yaw)
     n: int = 1
     clear: np.ndarray | None = None  # (N,) m, each node's clearance (cached for edge checks)
+    kids: list | None = None  # children of each node (kept in step with parent)
 
     @classmethod
     def rooted(cls, start: np.ndarray, yaw: float, capacity: int, clearance: float = 0.0):
@@ -184,7 +185,7 @@ class Tree:
         heading[0] = yaw
         clear = np.zeros(capacity + 2)
         clear[0] = clearance
-        return cls(nodes, parent, cost, heading, 1, clear)
+        return cls(nodes, parent, cost, heading, 1, clear, [[] for _ in range(capacity + 2)])
 
     def path_to(self, k: int) -> np.ndarray:
         out = []
@@ -194,7 +195,21 @@ class Tree:
         return np.array(out[::-1])
 
     def children(self, k: int) -> np.ndarray:
-        return np.flatnonzero(self.parent[: self.n] == k)
+        return np.array(self.kids[k], np.int64)
+
+    def add(self, point, parent: int, cost: float, heading: float, clearance: float) -> int:
+        """Append a node; returns its index."""
+        k = self.n
+        self.nodes[k], self.parent[k] = point, parent
+        self.cost[k], self.heading[k], self.clear[k] = cost, heading, clearance
+        self.kids[parent].append(k)
+        self.n += 1
+        return k
+
+    def reparent(self, x: int, parent: int, heading: float) -> None:
+        self.kids[int(self.parent[x])].remove(x)
+        self.kids[parent].append(x)
+        self.parent[x], self.heading[x] = parent, heading
 
 
 def _turn_ok(heading_in: np.ndarray, heading_out: np.ndarray, angle_th: float) -> np.ndarray:
@@ -289,11 +304,7 @@ def rrt_star(
         cand, cand_ang = cand[free], ang[ok][free]
         total = tree.cost[cand] + dist[cand]
         j = int(np.argmin(total))
-        k = tree.n
-        tree.nodes[k], tree.parent[k] = a, cand[j]
-        tree.cost[k], tree.heading[k] = total[j], cand_ang[j]
-        tree.clear[k] = c_a
-        tree.n += 1
+        k = tree.add(a, int(cand[j]), float(total[j]), float(cand_ang[j]), c_a)
         _rewire(tree, k, near, dist, cmap, dis_th, angle_th)
     # Connect the goal with the same checks.
     nodes = tree.nodes[: tree.n]
@@ -311,10 +322,9 @@ def rrt_star(
         if len(cand):
             total = tree.cost[cand] + dist[cand]
             j = int(np.argmin(total))
-            goal_index = tree.n
-            tree.nodes[goal_index], tree.parent[goal_index] = goal, cand[j]
-            tree.cost[goal_index], tree.heading[goal_index] = total[j], cand_ang[j]
-            tree.n += 1
+            goal_index = tree.add(
+                goal, int(cand[j]), float(total[j]), float(cand_ang[j]), cmap.clearance_at(*goal)
+            )
     return tree, goal_index
 
 
@@ -341,19 +351,19 @@ def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th
         free[todo] = cmap.segments_free(
             np.repeat(a[None], len(todo), 0), tree.nodes[cand[todo]], dis_th
         )
-    parents = tree.parent[: tree.n]
     for x, cost_x, ang_x in zip(cand[free], new_cost[free], ang[free], strict=True):
-        kids = np.flatnonzero(parents == x)
-        if len(kids) and not np.all(_turn_ok(ang_x, tree.heading[kids], angle_th)):
+        x = int(x)
+        kids = tree.kids[x]
+        if kids and not np.all(_turn_ok(ang_x, tree.heading[kids], angle_th)):
             continue
         delta = tree.cost[x] - cost_x
-        tree.parent[x], tree.heading[x] = k, ang_x
+        tree.reparent(x, k, float(ang_x))
         # Lower the cost of x and all its descendants.
-        stack = [int(x)]
+        stack = [x]
         while stack:
             y = stack.pop()
             tree.cost[y] -= delta
-            stack.extend(np.flatnonzero(parents == y).tolist())
+            stack.extend(tree.kids[y])
 
 
 @dc.dataclass
