@@ -59,7 +59,7 @@ def test_unknown_scenario_and_bad_usage(capsys):
     assert info.value.code == 2
 
 
-@pytest.mark.parametrize("command", [[], ["check"], ["list"], ["world"]])
+@pytest.mark.parametrize("command", [[], ["check"], ["list"], ["world"], ["plan"], ["run"]])
 def test_help_for_every_command(command, capsys):
     with pytest.raises(SystemExit) as info:
         main([*command, "--help"])
