@@ -21,7 +21,16 @@ from pydrake.systems.analysis import Simulator
 
 from drake_nav.navigation import build_navigation_diagram
 from drake_nav.scenario import Scenario
-from drake_nav.systems import follower, goal_reference, gvo, lidar, odometry, perception, planner
+from drake_nav.systems import (
+    dwa,
+    follower,
+    goal_reference,
+    gvo,
+    lidar,
+    odometry,
+    perception,
+    planner,
+)
 from drake_nav.systems.monitor import metrics_from_state
 
 __all__ = ["EpisodeResult", "run_episode", "write_episode"]
@@ -36,6 +45,7 @@ _TIMED = (
     (follower, "KlancarFollower", "follower"),
     (goal_reference, "GoalReference", "reference"),
     (gvo, "GVOSelector", "gvo"),
+    (dwa, "DWAPlanner", "dwa"),
 )
 
 

@@ -7,6 +7,7 @@
     method "gvo_rrt": static_map -> RRTStarPlanner -> path -> KlancarFollower -> reference_action
     method "gvo":     GoalReference (straight at the goal)   -> reference_action
     reference_action, static_points, tracks -> GVOSelector -> command -> DiffDriveController
+    method "dwa":     static_points, tracks, goal -> DWAPlanner -> command (no GVO)
     EpisodeMonitor (ground truth only) -> outcome
 
 Navigation systems read only ``scan``, ``robot_pose``/``robot_velocity`` and each other's
@@ -23,6 +24,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Ve
 from drake_nav.scenario import Scenario
 from drake_nav.stack import add_perception
 from drake_nav.systems.diff_drive import DiffDriveController
+from drake_nav.systems.dwa import DWAPlanner
 from drake_nav.systems.follower import KlancarFollower
 from drake_nav.systems.goal_reference import GoalReference
 from drake_nav.systems.gvo import GVOSelector
@@ -35,7 +37,7 @@ from drake_nav.world import World, add_lidar, build_world
 
 __all__ = ["METHODS", "NAVIGATION_SYSTEMS", "NavigationDiagram", "build_navigation_diagram"]
 
-METHODS = ("gvo_rrt", "gvo")
+METHODS = ("gvo_rrt", "gvo", "dwa")
 
 #: Names of the systems that make navigation decisions (they must not read ground truth).
 NAVIGATION_SYSTEMS = (
@@ -45,6 +47,7 @@ NAVIGATION_SYSTEMS = (
     "klancar_follower",
     "goal_reference",
     "gvo_selector",
+    "dwa_planner",
     "diff_drive_controller",
 )
 
@@ -66,28 +69,12 @@ class NavigationDiagram:
     planner: RRTStarPlanner | None
     follower: KlancarFollower | None
     reference: GoalReference | None
-    gvo: GVOSelector
+    gvo: GVOSelector | None
     controller: DiffDriveController
     monitor: EpisodeMonitor
     robot_log: VectorLogSink
     pedestrian_log: VectorLogSink
-
-    def timed_systems(self) -> dict:
-        """The systems whose update callbacks the runner times, by name."""
-        out = {
-            "lidar": self.lidar,
-            "odometry": self.odometry,
-            "clusterer": self.clusterer,
-            "tracker": self.tracker,
-            "gvo": self.gvo,
-        }
-        if self.planner is not None:
-            out["planner"] = self.planner
-        if self.follower is not None:
-            out["follower"] = self.follower
-        if self.reference is not None:
-            out["reference"] = self.reference
-        return out
+    dwa: DWAPlanner | None = None
 
 
 def build_navigation_diagram(
@@ -118,8 +105,17 @@ def build_navigation_diagram(
     lidar = add_lidar(b, world, seed=seed)
     clusterer, tracker = add_perception(b, world, lidar, odometry)
     goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
-    planner = follower = reference = None
-    if method == "gvo_rrt":
+    planner = follower = reference = dwa = None
+    if method == "dwa":
+        dwa = b.AddNamedSystem(
+            "dwa_planner", DWAPlanner(p.dwa, p.platform, scenario.robot.goal_tolerance, period)
+        )
+        b.Connect(odometry.GetOutputPort("robot_pose"), dwa.GetInputPort("robot_pose"))
+        b.Connect(odometry.GetOutputPort("robot_velocity"), dwa.GetInputPort("robot_velocity"))
+        b.Connect(clusterer.GetOutputPort("static_points"), dwa.GetInputPort("static_points"))
+        b.Connect(tracker.GetOutputPort("tracks"), dwa.GetInputPort("tracks"))
+        b.Connect(goal.get_output_port(), dwa.GetInputPort("goal"))
+    elif method == "gvo_rrt":
         kappa_max = p.platform.w_max / p.follower.v_cruise
         planner = b.AddNamedSystem(
             "rrt_star_planner",
@@ -143,13 +139,18 @@ def build_navigation_diagram(
         b.Connect(odometry.GetOutputPort("robot_pose"), reference.GetInputPort("robot_pose"))
         b.Connect(goal.get_output_port(), reference.GetInputPort("goal"))
         reference_port = reference.GetOutputPort("reference_action")
-    gvo = b.AddNamedSystem("gvo_selector", GVOSelector(p.gvo, p.platform, period))
-    b.Connect(reference_port, gvo.GetInputPort("reference_action"))
-    b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
-    b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
-    b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
-    b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
-    b.Connect(gvo.GetOutputPort("command"), controller.GetInputPort("command"))
+    gvo = None
+    if dwa is not None:
+        command_port = dwa.GetOutputPort("command")
+    else:
+        gvo = b.AddNamedSystem("gvo_selector", GVOSelector(p.gvo, p.platform, period))
+        b.Connect(reference_port, gvo.GetInputPort("reference_action"))
+        b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
+        b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
+        b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
+        b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
+        command_port = gvo.GetOutputPort("command")
+    b.Connect(command_port, controller.GetInputPort("command"))
     b.Connect(controller.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
     monitor = b.AddNamedSystem("episode_monitor", EpisodeMonitor(scenario, MONITOR_PERIOD))
     b.Connect(world.robot_truth, monitor.GetInputPort("robot_state"))
@@ -177,7 +178,7 @@ def build_navigation_diagram(
             b.Connect(none.get_output_port(), overlay.GetInputPort("path"))
         b.Connect(tracker.GetOutputPort("tracks"), overlay.GetInputPort("tracks"))
         b.Connect(odometry.GetOutputPort("robot_pose"), overlay.GetInputPort("robot_pose"))
-        b.Connect(gvo.GetOutputPort("command"), overlay.GetInputPort("command"))
+        b.Connect(command_port, overlay.GetInputPort("command"))
     diagram = b.Build()
     diagram.set_name(f"navigation_{method}")
     return NavigationDiagram(

@@ -26,10 +26,11 @@ ALLOWED_SOURCES = {
     ("klancar_follower", "reference_action"),
     ("goal_reference", "reference_action"),
     ("gvo_selector", "command"),
+    ("dwa_planner", "command"),
 }
 
 
-@pytest.mark.parametrize("method", ["gvo_rrt", "gvo"])
+@pytest.mark.parametrize("method", ["gvo_rrt", "gvo", "dwa"])
 def test_no_navigation_system_reads_ground_truth(method):
     nav = build_navigation_diagram(load_scenario("head_on"), method)
     seen = set()
@@ -38,10 +39,12 @@ def test_no_navigation_system_reads_ground_truth(method):
             source = (src.get_name(), src.get_output_port(src_port).get_name())
             assert source in ALLOWED_SOURCES, (system.get_name(), source)
             seen.add(system.get_name())
-    expected = {"lidar_clusterer", "kalman_tracker", "gvo_selector", "diff_drive_controller"}
-    expected |= (
-        {"rrt_star_planner", "klancar_follower"} if method == "gvo_rrt" else {"goal_reference"}
-    )
+    expected = {"lidar_clusterer", "kalman_tracker", "diff_drive_controller"}
+    expected |= {
+        "gvo_rrt": {"rrt_star_planner", "klancar_follower", "gvo_selector"},
+        "gvo": {"goal_reference", "gvo_selector"},
+        "dwa": {"dwa_planner"},
+    }[method]
     assert expected <= seen
 
 
@@ -162,7 +165,7 @@ def test_cli_run_writes_its_files(tmp_path, capsys):
     "args,message",
     [
         (["no_such_scenario"], "no built-in scenario of that name"),
-        (["head_on", "--method", "dwa"], "--method = 'dwa': must be one of gvo_rrt, gvo"),
+        (["head_on", "--method", "astar"], "--method = 'astar': must be one of gvo_rrt, gvo, dwa"),
         (["head_on", "--seed", "-2"], "--seed = -2: must be >= 0"),
         (["head_on", "--record", "x.gif"], "--record = 'x.gif': must end in .html"),
     ],
