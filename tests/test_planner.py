@@ -273,3 +273,12 @@ def test_cli_plan_reports_no_path(tmp_path, capsys):
     assert main(["plan", str(f), "--json"]) == 0  # no path is an answer, not an error
     info = json.loads(capsys.readouterr().out)
     assert info["status"] == "no_path" and info["path_length"] is None
+
+
+@pytest.mark.parametrize("name", ["scene1", "scene2", "scene3", "scene4"])
+def test_paper_scenes_load_and_plan(name):
+    s = load_scenario(name)
+    assert len(s.pedestrians) >= 1
+    report = plan_on_scenario(s)
+    assert report.status == "ok", report.result.reason
+    check_bounds(report, s)
