@@ -91,7 +91,8 @@ def _fine_points(smooth: dict, spacing: float = 0.01) -> np.ndarray:
 
 
 def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
-    """Draw the trees, the informed ellipse, the raw path and the spline to a PNG (atomic)."""
+    """Draw the trees, the informed ellipse, the raw path, the spline and the people's routes
+    to a PNG (atomic)."""
     import os
     from pathlib import Path
 
@@ -141,6 +142,17 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
         ax.plot(r.raw[:, 0], r.raw[:, 1], "k.-", lw=1, ms=3, label="raw RRT* path")
     if r.smooth is not None:
         ax.plot(r.smooth["x"], r.smooth["y"], color="tab:red", lw=2, label="spline")
+    for i, ped in enumerate(scenario.pedestrians):
+        wp = np.asarray(ped.waypoints, float)
+        ax.plot(
+            wp[:, 0],
+            wp[:, 1],
+            "--",
+            color="tab:orange",
+            lw=1.5,
+            label="person's route" if i == 0 else None,
+        )
+        ax.plot(*wp[0], "o", color="tab:orange", ms=6)
     ax.plot(*scenario.robot.start[:2], "go", ms=8, label="start")
     ax.plot(*scenario.robot.goal, "r*", ms=12, label="goal")
     title = f"{scenario.name}: {report.status}"
@@ -150,7 +162,7 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
     ax.set_aspect("equal")
     ax.set_xlim(x0 - 0.3, x1 + 0.3)
     ax.set_ylim(y0 - 0.3, y1 + 0.3)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="best", fontsize=8, framealpha=0.8)
     out = Path(path)
     tmp = out.with_name(out.name + ".tmp.png")
     fig.savefig(tmp, dpi=110, bbox_inches="tight")
