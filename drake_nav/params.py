@@ -83,6 +83,7 @@ class LidarParams(_Validated):
     rate_hz: float = num(15.0, gt=0.0)  # Hz, scan rate
     noise_std: float = num(0.02, ge=0.0)  # m, Gaussian range noise (seeded per scan)
     mount_height: float = num(0.30, gt=0.0)  # m, height of the scan plane above the floor
+    # (the model's lidar frame is 0.30 m up; another value raises the scan plane to it)
 
     @property
     def resolution_deg(self) -> float:
@@ -178,7 +179,6 @@ class PlannerParams(_Validated):
     goal_bias: float = num(0.1, ge=0.0, lt=1.0)  # fraction of first-pass samples at the goal
     clearance_margin: float = num(0.1, ge=0.0)  # m, dis_th = robot_radius + this
     angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
-    rewire_radius: float = num(1.2, gt=0.0)  # m, neighbourhood searched while rewiring
     max_nodes: int = num(20000, ge=10)  # cap on any pass's node budget
     path_spacing: float = num(0.05, gt=0.0)  # m, spacing of the resampled spline
     replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
@@ -218,7 +218,6 @@ class GVOParams(_Validated):
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)
-    seed: int = num(0, ge=0)  # offset added to the episode seed for random action samples
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

@@ -33,7 +33,6 @@ class PerceptionRecord:
     maps: list[StaticMap]  # the static map after each scan (every map_every-th, else None)
     radii: np.ndarray  # (P,) pedestrian radii
     perception_ms: np.ndarray  # (S,) wall time of clusterer + tracker updates, ms
-    clustered: np.ndarray  # (S,) points DBSCAN saw
 
 
 def record_perception(
@@ -87,7 +86,6 @@ def record_perception(
         maps=rec["maps"],
         radii=np.array([p.radius for p in scenario.pedestrians]),
         perception_ms=np.array(rec["ms"]),
-        clustered=np.zeros(len(rec["times"])),
     )
 
 

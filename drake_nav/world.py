@@ -355,6 +355,11 @@ def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2
     """
     plant = world.plant
     frame = world.lidar_frame
+    # The scan plane at params.lidar.mount_height above the floor: the model's lidar frame, raised
+    # or lowered by the difference.
+    context = plant.CreateDefaultContext()
+    model_height = frame.CalcPose(context, world.base_body.body_frame()).translation()[2]
+    lift = RigidTransform([0.0, 0.0, world.scenario.params.lidar.mount_height - model_height])
     targets = {gid: 0 for gid in world.static_geometry_ids}
     targets.update({gid: k + 1 for k, gid in enumerate(world.pedestrian_geometry_ids)})
     lidar = builder.AddNamedSystem(
@@ -362,7 +367,7 @@ def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2
         Lidar2D(
             world.scene_graph.model_inspector(),
             plant.GetBodyFrameIdOrThrow(frame.body().index()),
-            frame.GetFixedPoseInBodyFrame(),
+            frame.GetFixedPoseInBodyFrame() @ lift,
             targets,
             world.scenario.params.lidar,
             seed,

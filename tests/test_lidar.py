@@ -240,3 +240,18 @@ def test_2d_fast_path_equals_3d_path():
     all_labels = np.concatenate([np.zeros(nb, int), np.arange(nc) + 1, np.full(ns, 99)])
     hit = np.isfinite(ref)
     np.testing.assert_array_equal(labels[hit], all_labels[np.argmin(general, axis=0)][hit])
+
+
+@pytest.mark.parametrize("height,hits", [(0.30, True), (1.20, False)])
+def test_mount_height_sets_the_scan_plane(height, hits):
+    text = (
+        "world: {bounds: [0, 0, 6, 6], boxes: [{center: [4, 3], size: [1, 1], height: 1.0}]}\n"
+        "robot: {start: [1, 3, 0], goal: [2, 2]}\n"
+        f"params:\n  lidar: {{mount_height: {height}, noise_std: 0.0}}\n"
+    )
+    scan, _, _ = first_scan(text)
+    ahead = scan.ranges[int(np.argmin(np.abs(scan.angles)))]
+    if hits:  # the box's near face is 2.5 m ahead
+        assert ahead == pytest.approx(2.5, abs=1e-9)
+    else:  # the scan plane passes over the 1 m box (and the 1 m walls)
+        assert np.isinf(ahead)
