@@ -26,6 +26,7 @@ from drake_nav import scenario_from_string
 from drake_nav.algorithms.clustering import MapGrid, process_scan
 from drake_nav.algorithms.tracking import TrackState, tracker_step
 from drake_nav.open_loop import build_open_loop_diagram
+from drake_nav.systems.perception import clusterer_track_inputs, tracks_message
 
 CROWD = """
 world: {bounds: [0, 0, 12, 10], walls: true, boxes: [{center: [4, 7.5], size: [1, 1]}],
@@ -82,12 +83,9 @@ def main() -> None:
     clustering.update_log_odds = timed_update
     rows = []
     for scan, pose in zip(scans, poses, strict=True):
-        recent = (state.misses <= 1) | (state.hits >= tp.confirm_hits)
-        dt = max(scan.t - state.t, 0.0)
-        xy = state.x[recent, :2] + dt * state.x[recent, 2:]
-        moving = (state.moving & (state.hits >= tp.confirm_hits))[recent]
-        settled = (~state.moving & (state.ages >= cp.settle_time))[recent]
-        radius = np.column_stack([state.radius, np.full(len(state), tp.radius_floor_std**2)])
+        xy, moving, settled, radius, claim = clusterer_track_inputs(
+            tracks_message(state, tp), scan.t, cp, tp.radius_floor_std**2
+        )
         map_time[0] = 0.0
         start = time.perf_counter()
         res = process_scan(
@@ -101,7 +99,8 @@ def main() -> None:
             grid,
             cp,
             scenario.params.lidar.noise_std,
-            radius[recent],
+            radius,
+            claim,
         )
         t_scan = time.perf_counter() - start
         start = time.perf_counter()

@@ -16,13 +16,20 @@ from drake_nav.algorithms.tracking import TrackState, tracker_step
 from drake_nav.messages import Clusters, LidarScan, StaticMap, Tracks
 from drake_nav.params import ClustererParams, TrackerParams
 
-__all__ = ["CLUSTERER_OFFSET", "TRACKER_OFFSET", "KalmanTracker", "LidarClusterer"]
+__all__ = [
+    "CLUSTERER_OFFSET",
+    "TRACKER_OFFSET",
+    "KalmanTracker",
+    "LidarClusterer",
+    "clusterer_track_inputs",
+    "tracks_message",
+]
 
 CLUSTERER_OFFSET = 1e-3  # s after the scan
 TRACKER_OFFSET = 2e-3  # s after the scan
 
 
-def _tracks_message(state: TrackState, params: TrackerParams) -> Tracks:
+def tracks_message(state: TrackState, params: TrackerParams) -> Tracks:
     return Tracks(
         ids=state.ids,
         means=state.x,
@@ -35,6 +42,28 @@ def _tracks_message(state: TrackState, params: TrackerParams) -> Tracks:
         radii=state.radius,
         t=state.t,
     )
+
+
+def clusterer_track_inputs(
+    tracks: Tracks, scan_t: float, params: ClustererParams, radius_var: float
+):
+    """What the clusterer uses of the tracker's last tracks, predicted to the scan's time.
+
+    The tracks considered are the recently updated ones and the confirmed ones coasting
+    through an occlusion (whose returns, when the person reappears beside an obstacle, must
+    stay theirs). Returns their predicted positions (T, 2), moving (confirmed and moving),
+    settled (standing for settle_time), radius estimates with variance (T, 2) and claim radii
+    (person radius + claim_margin + 2 sigma of the position).
+    """
+    recent = (tracks.misses <= 1) | tracks.confirmed
+    dt = max(scan_t - tracks.t, 0.0)
+    xy = tracks.means[recent, :2] + dt * tracks.means[recent, 2:]
+    moving = (tracks.moving & tracks.confirmed)[recent]
+    settled = (~tracks.moving & (tracks.ages >= params.settle_time))[recent]
+    radius = np.column_stack([tracks.radii, np.full(len(tracks), radius_var)])[recent]
+    sigma = np.sqrt(np.trace(tracks.covs[recent][:, :2, :2], axis1=1, axis2=2))
+    claim = params.person_radius + params.claim_margin + 2.0 * sigma
+    return xy, moving, settled, radius, claim
 
 
 class LidarClusterer(LeafSystem):
@@ -128,16 +157,9 @@ class LidarClusterer(LeafSystem):
         if scan.t <= old_map.t or not np.all(np.isfinite(pose)):
             return
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
-        # Recently updated tracks, and confirmed ones coasting through an occlusion (whose
-        # returns, when the person reappears beside an obstacle, must stay theirs).
-        recent = (tracks.misses <= 1) | tracks.confirmed
-        dt = max(scan.t - tracks.t, 0.0)
-        xy = tracks.means[recent, :2] + dt * tracks.means[recent, 2:]
-        moving = (tracks.moving & tracks.confirmed)[recent]
-        settled = (~tracks.moving & (tracks.ages >= self._params.settle_time))[recent]
-        radius = np.column_stack([tracks.radii, np.full(len(tracks), self._radius_var)])[recent]
-        sigma = np.sqrt(np.trace(tracks.covs[recent][:, :2, :2], axis1=1, axis2=2))
-        claim = self._params.person_radius + self._params.claim_margin + 2.0 * sigma
+        xy, moving, settled, radius, claim = clusterer_track_inputs(
+            tracks, scan.t, self._params, self._radius_var
+        )
         result = process_scan(
             scan.ranges,
             scan.angles,
@@ -237,5 +259,5 @@ class KalmanTracker(LeafSystem):
         )
         state.get_mutable_abstract_state(int(self._state)).set_value(new)
         state.get_mutable_abstract_state(int(self._tracks)).set_value(
-            _tracks_message(new, self._params)
+            tracks_message(new, self._params)
         )
