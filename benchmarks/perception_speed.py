@@ -83,7 +83,7 @@ def main() -> None:
     clustering.update_log_odds = timed_update
     rows = []
     for scan, pose in zip(scans, poses, strict=True):
-        xy, moving, settled, radius, claim = clusterer_track_inputs(
+        xy, moving, settled, radius, claim, _ids = clusterer_track_inputs(
             tracks_message(state, tp), scan.t, cp, tp.radius_floor_std**2
         )
         map_time[0] = 0.0

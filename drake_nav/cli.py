@@ -6,6 +6,8 @@ Commands:
     world SCENARIO   drive the robot open loop with a constant command; print the final pose
     plan SCENARIO    plan once on the scenario's static geometry (paper Algorithm 1)
     run SCENARIO     run a navigation episode and write its result
+    bench SCENARIO.. run scenarios x methods x seeds in parallel; summary and figures
+    plot DIR         draw the paper's figures of an episode or bench directory
 
 SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
 status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
@@ -219,10 +221,64 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from drake_nav.bench import run_bench
+
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    report = run_bench(
+        args.scenario,
+        methods=methods,
+        runs=args.runs,
+        jobs=args.jobs,
+        out=args.out,
+        first_seed=args.first_seed,
+        force=args.force,
+        figures=not args.no_figures,
+        progress=not args.quiet,
+    )
+    out = Path(args.out)
+    print((out / "summary.md").read_text(encoding="utf-8").split("\n\n", 2)[-1], end="")
+    print(f"ran {report['ran']} episode(s); results in {out / 'results.csv'}")
+    print(f"wrote       {out / 'summary.md'}, {out / 'summary.csv'}", end="")
+    print(f", {out / 'figures'}/" if not args.no_figures else "")
+    return EXIT_OK
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from drake_nav.bench import read_results, summarize
+    from drake_nav.plots import bench_figures, plot_run_dir
+
+    d = Path(args.dir)
+    if not d.is_dir():
+        raise ConfigError(None, "DIR", str(d), "is not a directory")
+    if (d / "results.csv").is_file():
+        rows, _bad = read_results(
+            d / "results.csv", warn=lambda m: print(f"warning: {m}", file=sys.stderr)
+        )
+        if not rows:
+            raise ConfigError(str(d / "results.csv"), "(rows)", 0, "holds no valid results")
+        written = bench_figures(d, list(rows.values()), summarize(list(rows.values())))
+    elif (d / "result.json").is_file():
+        written = plot_run_dir(d)
+    else:
+        raise ConfigError(
+            None, "DIR", str(d), "holds neither results.csv (a bench) nor result.json (a run)"
+        )
+    for f in written:
+        print(f"wrote       {f}")
+    return EXIT_OK
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     for name in builtin_scenario_names():
         print(name)
     return EXIT_OK
+
+
+def _suites() -> dict:
+    from drake_nav.bench import SUITES
+
+    return SUITES
 
 
 class _Parser(argparse.ArgumentParser):
@@ -297,12 +353,44 @@ def build_parser() -> argparse.ArgumentParser:
         "the outcome; 2 for bad input.",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
-    p.add_argument("--method", default="gvo_rrt", help="gvo_rrt (default) or gvo")
+    p.add_argument("--method", default="gvo_rrt", help="gvo_rrt (default), gvo or dwa")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument("--out", metavar="DIR", help="output directory (default out/NAME_METHOD_SEED)")
     p.add_argument("--meshcat", action="store_true", help="show it live (paced at real time)")
     p.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML replay")
     p.set_defaults(func=_cmd_run)
+    p = sub.add_parser(
+        "bench",
+        help="run scenarios x methods x seeds; summary and the paper's figures",
+        description="Run every (scenario, method, seed) episode in parallel worker processes, "
+        "appending each result to DIR/results.csv as it finishes; then write DIR/summary.md, "
+        "DIR/summary.csv and DIR/figures/ (Fig. 7a/7b per scenario and method, Fig. 8). An "
+        "existing DIR is resumed: only the missing episodes run (a DIR whose scenario files "
+        "changed is refused unless --force). SCENARIO is a built-in name, a YAML path or a "
+        f"suite ({', '.join(sorted(_suites()))}).",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", nargs="+", help="scenarios or suites")
+    p.add_argument(
+        "--methods", default="gvo_rrt,gvo,dwa", help="comma-separated (default gvo_rrt,gvo,dwa)"
+    )
+    p.add_argument("--runs", type=int, default=10, help="seeds per scenario and method (10)")
+    p.add_argument("--first-seed", type=int, default=0, help="the first seed (default 0)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    p.add_argument("--out", metavar="DIR", default="out/bench", help="default out/bench")
+    p.add_argument("--force", action="store_true", help="discard DIR's earlier results first")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=_cmd_bench)
+    p = sub.add_parser(
+        "plot",
+        help="draw the paper's figures of an episode or bench directory",
+        description="DIR from `drake-nav run --out DIR`: write DIR/fig7a.png (2D trace) and "
+        "DIR/fig7b.png (x-y-t trace with the tracks' 68% ellipses). DIR from `drake-nav "
+        "bench --out DIR`: rewrite DIR/figures/ (Fig. 8 and Fig. 7a/7b per scenario and "
+        "method).",
+    )
+    p.add_argument("dir", metavar="DIR", help="an episode or bench directory")
+    p.set_defaults(func=_cmd_plot)
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",

@@ -95,11 +95,15 @@ class EpisodeResult:
     trajectory: np.ndarray = dc.field(repr=False, default_factory=lambda: np.zeros((0, 6)))
     trajectory_columns: list = dc.field(repr=False, default_factory=list)
     track_rows: list = dc.field(repr=False, default_factory=list)
+    #: The planner's paths as planned: (t, x, y) per new ``ok`` path (gvo_rrt only).
+    paths: list = dc.field(repr=False, default_factory=list)
+    #: The scenario file the episode ran (copied to ``scenario.yaml`` by write_episode).
+    scenario_source: str = ""
 
     def to_dict(self) -> dict:
         """JSON-able result (without the trajectory arrays)."""
         out = dc.asdict(self)
-        for key in ("trajectory", "trajectory_columns", "track_rows"):
+        for key in ("trajectory", "trajectory_columns", "track_rows", "paths"):
             out.pop(key)
         return out
 
@@ -163,7 +167,8 @@ def run_episode(
         period = scenario.params.lidar.period
         tr_ctx = nav.tracker.GetMyContextFromRoot(root)
         mon_ctx = nav.monitor.GetMyContextFromRoot(root)
-        track_rows, last_t = [], -1.0
+        pl_ctx = nav.planner.GetMyContextFromRoot(root) if nav.planner is not None else None
+        track_rows, last_t, paths, last_path = [], -1.0, [], None
         start = time.perf_counter()
         k = 0
         while True:
@@ -175,8 +180,21 @@ def run_episode(
                 last_t = tracks.t
                 for i in np.flatnonzero(tracks.confirmed):
                     track_rows.append(
-                        [tracks.t, int(tracks.ids[i]), *tracks.means[i], *tracks.covs[i].ravel()]
+                        [
+                            tracks.t,
+                            int(tracks.ids[i]),
+                            *tracks.means[i],
+                            *tracks.covs[i].ravel(),
+                            int(tracks.moving[i]),
+                        ]
                     )
+            if pl_ctx is not None:
+                path = nav.planner.GetOutputPort("path").Eval(pl_ctx)
+                key = (path.t, path.status, len(path))
+                if key != last_path:
+                    last_path = key
+                    if path.status == "ok":
+                        paths.append((path.t, path.x.copy(), path.y.copy()))
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
                 break  # the EpisodeMonitor decided the outcome
@@ -228,6 +246,8 @@ def run_episode(
         trajectory=traj,
         trajectory_columns=columns,
         track_rows=track_rows,
+        paths=paths,
+        scenario_source=scenario.source,
     )
 
 
@@ -247,7 +267,9 @@ def _csv_text(header: list, rows) -> str:
 
 
 def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
-    """Write ``result.json``, ``trajectory.csv`` and ``tracks.csv`` (atomically) to out_dir."""
+    """Write ``result.json``, ``trajectory.csv``, ``tracks.csv``, ``paths.csv`` and a copy of
+    the scenario file, ``scenario.yaml`` (each atomically: written to a temporary file, then
+    renamed) to out_dir."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _atomic_write(out / "result.json", json.dumps(result.to_dict(), indent=2) + "\n")
@@ -256,6 +278,18 @@ def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
         _csv_text(result.trajectory_columns, (list(map(float, r)) for r in result.trajectory)),
     )
     cov = [f"c{i}{j}" for i in range(4) for j in range(4)]
-    rows = ([float(r[0]), int(r[1]), *map(float, r[2:])] for r in result.track_rows)
-    _atomic_write(out / "tracks.csv", _csv_text(["t", "id", "px", "py", "vx", "vy", *cov], rows))
-    return {name: out / name for name in ("result.json", "trajectory.csv", "tracks.csv")}
+    rows = ([float(r[0]), int(r[1]), *map(float, r[2:-1]), int(r[-1])] for r in result.track_rows)
+    header = ["t", "id", "px", "py", "vx", "vy", *cov, "moving"]
+    _atomic_write(out / "tracks.csv", _csv_text(header, rows))
+    path_rows = (
+        [k, float(t), float(x), float(y)]
+        for k, (t, xs, ys) in enumerate(result.paths)
+        for x, y in zip(xs, ys, strict=True)
+    )
+    _atomic_write(out / "paths.csv", _csv_text(["plan", "t", "x", "y"], path_rows))
+    names = ["result.json", "trajectory.csv", "tracks.csv", "paths.csv"]
+    source = Path(result.scenario_source) if result.scenario_source else None
+    if source is not None and source.is_file():
+        _atomic_write(out / "scenario.yaml", source.read_text(encoding="utf-8"))
+        names.append("scenario.yaml")
+    return {name: out / name for name in names}

@@ -1,6 +1,7 @@
 """The navigation diagram, EpisodeMonitor, episodes and `drake-nav run`."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -158,7 +159,13 @@ def test_cli_run_writes_its_files(tmp_path, capsys):
     np.testing.assert_allclose(np.diff(times), 0.01, atol=1e-9)  # the monitor's rate
     tracks = (out / "tracks.csv").read_text().splitlines()
     assert tracks[0].split(",")[:6] == ["t", "id", "px", "py", "vx", "vy"]
-    assert len(tracks[0].split(",")) == 6 + 16 and len(tracks) > 10
+    assert len(tracks[0].split(",")) == 6 + 16 + 1 and len(tracks) > 10
+    assert tracks[0].split(",")[-1] == "moving"
+    # gvo plans nothing: paths.csv has its header only; the scenario is copied alongside.
+    assert (out / "paths.csv").read_text().splitlines() == ["plan,t,x,y"]
+    assert (out / "scenario.yaml").read_text() == Path(
+        load_scenario("crossing").source
+    ).read_text()
 
 
 @pytest.mark.parametrize(

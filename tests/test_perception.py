@@ -266,3 +266,32 @@ def test_perception_reads_no_ground_truth():
         ("lidar_clusterer", "tracks"): ("kalman_tracker", "tracks"),
         ("kalman_tracker", "clusters"): ("lidar_clusterer", "clusters"),
     }
+
+
+WALK_AT_ROBOT = """
+world: {bounds: [0, 0, 10, 8], walls: true}
+robot: {start: [1.0, 4.0, 0.0], goal: [2, 4]}
+pedestrians:
+  - {waypoints: [[8.0, 4.0], [3.5, 4.0]], speed: 1.0, start_time: 3.0, sway: 0.0}
+"""
+
+
+def _occupied_near(static_map, p, r):
+    ys, xs = np.nonzero(static_map.log_odds > static_map.occupied_threshold)
+    cx = static_map.origin[0] + (xs + 0.5) * static_map.resolution
+    cy = static_map.origin[1] + (ys + 0.5) * static_map.resolution
+    return int(np.sum(np.hypot(cx - p[0], cy - p[1]) <= r))
+
+
+def test_where_a_person_stood_is_freed_when_it_walks_at_the_robot():
+    """A person stands 3 s (long enough to be mapped), then walks straight at the robot: its
+    body hides the spot it left from the lidar, so only knowing the spot was the person frees
+    it (found in scene1, where the robot waited 7 s for a goal "in an obstacle")."""
+    rec = record_perception(scenario_from_string(WALK_AT_ROBOT), 5.0)
+    k_stand = int(np.searchsorted(rec.times, 2.9))
+    assert _occupied_near(rec.maps[k_stand], [8.0, 4.0], 0.35) > 0  # it was mapped
+    k_gone = int(np.searchsorted(rec.times, 4.2))  # 1.2 m away, still hiding the spot
+    assert rec.pedestrians[k_gone, 0, 0] < 7.0
+    assert _occupied_near(rec.maps[k_gone], [8.0, 4.0], 0.35) == 0
+    # The wall beside the spot (never hidden) stays mapped.
+    assert _occupied_near(rec.maps[k_gone], [10.0, 5.0], 0.1) > 0

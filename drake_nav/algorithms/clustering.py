@@ -473,6 +473,7 @@ class ScanClassification:
         dynamic: (C,) bool, the cluster belongs to a moving track.
         log_odds: the updated occupancy grid.
         clustered: number of points DBSCAN saw (the work it did).
+        owners: per cell, the id of the track whose returns marked it (-1: none), or None.
     """
 
     beam_class: np.ndarray
@@ -487,6 +488,7 @@ class ScanClassification:
     dynamic: np.ndarray
     log_odds: np.ndarray
     clustered: int
+    owners: np.ndarray | None = None
 
 
 def extends_mapped_surface(
@@ -536,6 +538,35 @@ def arc_is_convex(points: np.ndarray, sensor: np.ndarray, radius: float, noise_s
     return bulge >= 0.4 * expected
 
 
+def clear_footprints(
+    log_odds: np.ndarray, grid: MapGrid, centers: np.ndarray, radii: np.ndarray
+) -> None:
+    """Unmark (in place, to at most 0: unknown) the cells whose centres lie within ``radii`` of
+    ``centers``: where a walking person is, nothing static can be.
+
+    This is what frees the spot where a person stood long enough to be mapped and then walked
+    off toward the robot, hiding that spot from the lidar with its own body (the beams that
+    would clear it end on the person). Callers pass the person's radius less one cell, so the
+    surface cells of a wall the person brushes past stay marked.
+    """
+    res = grid.resolution
+    rows, cols = log_odds.shape
+    for (cx, cy), r in zip(np.asarray(centers, float), np.asarray(radii, float), strict=True):
+        if not (np.isfinite(cx) and np.isfinite(cy)) or r <= 0:
+            continue
+        i0 = max(int(np.floor((cy - r - grid.origin[1]) / res)), 0)
+        i1 = min(int(np.ceil((cy + r - grid.origin[1]) / res)), rows)
+        j0 = max(int(np.floor((cx - r - grid.origin[0]) / res)), 0)
+        j1 = min(int(np.ceil((cx + r - grid.origin[0]) / res)), cols)
+        if i0 >= i1 or j0 >= j1:
+            continue
+        yc = grid.origin[1] + (np.arange(i0, i1) + 0.5) * res
+        xc = grid.origin[0] + (np.arange(j0, j1) + 0.5) * res
+        inside = (xc[None, :] - cx) ** 2 + (yc[:, None] - cy) ** 2 <= r * r
+        block = log_odds[i0:i1, j0:j1]
+        block[inside] = np.minimum(block[inside], 0.0)
+
+
 def process_scan(
     ranges: np.ndarray,
     angles: np.ndarray,
@@ -549,6 +580,9 @@ def process_scan(
     noise_std: float,
     track_radius: np.ndarray | None = None,
     track_claim: np.ndarray | None = None,
+    *,
+    track_ids: np.ndarray | None = None,
+    cell_owners: np.ndarray | None = None,
 ) -> ScanClassification:
     """Classify one scan's returns static / dynamic, cluster candidates, update the map.
 
@@ -563,6 +597,12 @@ def process_scan(
       otherwise, and marks the map only once its track has stood still for ``settle_time``, so
       that a walking person, tracked but not yet flagged moving, leaves no trail in the map.
 
+    Where a person stood (and was mapped) is freed once it walks off: the cells its returns
+    marked (``cell_owners``, with ``track_ids``; its own track moving, or a moving track
+    overlapping its standing track's body) and the cells inside a moving track's body (its
+    radius less one cell) are set to at most 0. Walking straight at the robot, the person
+    hides the spot it left with its own body, so no beam would clear it.
+
     Args:
         ranges, angles: the scan (sensor frame).
         pose: the robot's [x, y, yaw] (odometry); the sensor sits on its origin.
@@ -576,6 +616,9 @@ def process_scan(
         grid: its geometry.
         params: ClustererParams.
         noise_std: m, the lidar's range noise.
+        track_ids: (T,) int ids of the tracks (with ``cell_owners``).
+        cell_owners: (rows, cols) int, per cell the id of the track whose returns marked it, -1
+            none (not modified; the result carries the updated grid).
     """
     m = len(ranges)
     beam_class = np.full(m, NO_RETURN, np.int64)
@@ -610,6 +653,7 @@ def process_scan(
     centroids, extents, counts, members = cluster_stats(pts, labels)
     point_dynamic = np.zeros(len(pts), bool)
     point_unmarked = np.zeros(len(pts), bool)  # static but not (yet) marking the map
+    point_owner = np.full(len(pts), -1, np.int64)  # the settled track a marking return is on
     keep, owners, knowns, starts = [], [], [], []
     for k in np.flatnonzero(extents <= params.max_person_extent):
         mem = members[k]
@@ -652,6 +696,8 @@ def process_scan(
             point_dynamic[mem] = True
         elif owner < 0 or not track_settled[owner]:
             point_unmarked[mem] = True
+        elif track_ids is not None:
+            point_owner[mem] = int(track_ids[owner])
     # Unexplained returns near a moving track that no person cluster took: the person's loose
     # returns (within a person's radius of the predicted centre, plus a margin).
     loose = to_cluster & ~point_dynamic & (labels < 0)
@@ -691,6 +737,32 @@ def process_scan(
         flat_lo = new_log_odds.ravel()
         flat_lo[np.unique(flat[inside])] += params.log_odds_hit
         np.clip(new_log_odds, -params.log_odds_max, params.log_odds_max, out=new_log_odds)
+    new_owners = None
+    if cell_owners is not None:
+        new_owners = cell_owners.copy()
+        flat_owner = new_owners.ravel()
+        beam_owner = np.full(m, -1, np.int64)
+        beam_owner[idx] = point_owner
+        flat, inside = grid.flat_index(ends[marks])
+        flat_owner[flat[inside]] = beam_owner[marks][inside]
+        if track_ids is not None and np.any(track_moving):
+            # A moving track frees what its own returns marked, and what a standing track's
+            # returns marked where it overlaps that track's body: two people cannot overlap, so
+            # they are one person who walked off (the tracker may have started a new track).
+            r = np.full(len(track_xy), params.person_radius)
+            if track_radius is not None:
+                r = np.asarray(track_radius, float)[:, 0]
+            gap = np.linalg.norm(track_xy[:, None, :] - moving_xy[None, :, :], axis=2)
+            overlap = np.any(gap < r[:, None] + r[track_moving][None, :], axis=1)
+            release = np.asarray(track_ids)[track_moving | overlap]
+            freed = np.isin(flat_owner, release)
+            new_log_odds.ravel()[freed] = np.minimum(new_log_odds.ravel()[freed], 0.0)
+            flat_owner[freed] = -1
+    if len(moving_xy):
+        radii = np.full(len(track_xy), params.person_radius)
+        if track_radius is not None:
+            radii = np.asarray(track_radius, float)[:, 0]
+        clear_footprints(new_log_odds, grid, moving_xy, radii[track_moving] - grid.resolution)
     keep = np.array(keep, np.int64)
     n = len(fits)
     return ScanClassification(
@@ -706,4 +778,5 @@ def process_scan(
         dynamic=np.array(dynamic, bool),
         log_odds=new_log_odds,
         clustered=len(sub),
+        owners=new_owners,
     )

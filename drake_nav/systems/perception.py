@@ -52,8 +52,8 @@ def clusterer_track_inputs(
     The tracks considered are the recently updated ones and the confirmed ones coasting
     through an occlusion (whose returns, when the person reappears beside an obstacle, must
     stay theirs). Returns their predicted positions (T, 2), moving (confirmed and moving),
-    settled (standing for settle_time), radius estimates with variance (T, 2) and claim radii
-    (person radius + claim_margin + 2 sigma of the position).
+    settled (standing for settle_time), radius estimates with variance (T, 2), claim radii
+    (person radius + claim_margin + 2 sigma of the position) and the track ids (T,).
     """
     recent = (tracks.misses <= 1) | tracks.confirmed
     dt = max(scan_t - tracks.t, 0.0)
@@ -63,7 +63,7 @@ def clusterer_track_inputs(
     radius = np.column_stack([tracks.radii, np.full(len(tracks), radius_var)])[recent]
     sigma = np.sqrt(np.trace(tracks.covs[recent][:, :2, :2], axis1=1, axis2=2))
     claim = params.person_radius + params.claim_margin + 2.0 * sigma
-    return xy, moving, settled, radius, claim
+    return xy, moving, settled, radius, claim, tracks.ids[recent]
 
 
 class LidarClusterer(LeafSystem):
@@ -135,6 +135,10 @@ class LidarClusterer(LeafSystem):
                 )
             )
         )
+        # Which track's returns marked each cell (-1: none): freed when that track walks off.
+        self._owners = self.DeclareAbstractState(
+            AbstractValue.Make(np.full(self._grid.shape, -1, np.int64))
+        )
         self._points = self.DeclareAbstractState(AbstractValue.Make(np.zeros((0, 2))))
         self._clusters = self.DeclareAbstractState(AbstractValue.Make(Clusters.empty(-1.0)))
         self._classes = self.DeclareAbstractState(
@@ -157,9 +161,10 @@ class LidarClusterer(LeafSystem):
         if scan.t <= old_map.t or not np.all(np.isfinite(pose)):
             return
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
-        xy, moving, settled, radius, claim = clusterer_track_inputs(
+        xy, moving, settled, radius, claim, ids = clusterer_track_inputs(
             tracks, scan.t, self._params, self._radius_var
         )
+        owners = context.get_abstract_state(int(self._owners)).get_value()
         result = process_scan(
             scan.ranges,
             scan.angles,
@@ -173,7 +178,10 @@ class LidarClusterer(LeafSystem):
             self._noise_std,
             radius,
             claim,
+            track_ids=ids,
+            cell_owners=owners,
         )
+        state.get_mutable_abstract_state(int(self._owners)).set_value(result.owners)
         state.get_mutable_abstract_state(int(self._map)).set_value(
             StaticMap(
                 self._grid.origin,

@@ -1,0 +1,640 @@
+"""Benchmarks over scenarios, methods and seeds: ``run_bench`` (``drake-nav bench``).
+
+Every (scenario, method, seed) episode runs in a worker process (spawned, one BLAS thread each).
+The parent alone writes ``DIR/results.csv``: one row per finished episode, appended with a
+single ``write`` on an ``O_APPEND`` descriptor and fsync'ed, so a killed bench leaves at most one
+torn last line. Restarted with the same arguments, a bench reads ``results.csv`` back, reports
+and sets aside any corrupt line (to ``results.rejected.csv``; its episode runs again), and runs
+only the episodes that are missing. ``DIR/bench.json`` records each scenario's file digest: a
+scenario whose file changed since its rows were written makes the bench refuse (``--force``
+starts over). Each episode's files go to ``DIR/runs/SCENARIO_METHOD_SEED/``; the summary
+(``summary.md``, ``summary.csv``) and figures (``figures/``) are rewritten at the end.
+"""
+
+import concurrent.futures as cf
+import csv
+import dataclasses as dc
+import hashlib
+import io
+import json
+import math
+import multiprocessing
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from drake_nav.scenario import load_scenario
+from drake_nav.validation import ConfigError
+
+__all__ = [
+    "OUTCOMES",
+    "RESULT_COLUMNS",
+    "SUITES",
+    "BenchJob",
+    "expand_scenarios",
+    "read_results",
+    "run_bench",
+    "summarize",
+    "write_summary",
+]
+
+#: Named sets of built-in scenarios (``drake-nav bench paper``).
+SUITES: dict[str, tuple[str, ...]] = {
+    "paper": ("scene1", "scene2", "scene3", "scene4"),
+}
+
+#: Episode outcomes in results.csv; ``error`` is an episode whose simulation raised.
+OUTCOMES = ("success", "collision", "timeout", "error")
+
+_METRICS = (
+    "time_to_goal",
+    "path_length",
+    "min_pedestrian_distance",
+    "min_static_clearance",
+    "personal_space_time",
+    "danger_rate",
+    "impact_speed",
+    "mean_abs_dw_dt",
+)
+
+#: Columns of results.csv (floats; empty = not applicable, e.g. time_to_goal of a collision).
+RESULT_COLUMNS = (
+    "scenario",
+    "method",
+    "seed",
+    "outcome",
+    *_METRICS,
+    "control_p50_ms",
+    "control_p99_ms",
+    "planner_max_ms",
+    "sim_time_s",
+    "wall_time_s",
+    "error",
+)
+
+_BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@dc.dataclass(frozen=True)
+class BenchJob:
+    """One episode of a bench."""
+
+    scenario: str  # the scenario's name (its key in results.csv)
+    source: str  # the path it loads from
+    method: str
+    seed: int
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        return (self.scenario, self.method, self.seed)
+
+    @property
+    def run_dir_name(self) -> str:
+        return f"{self.scenario}_{self.method}_{self.seed}"
+
+
+def expand_scenarios(names: Sequence[str]) -> list:
+    """Load the scenarios named (built-in names, YAML paths or suite names), in order, once each.
+
+    Raises:
+        ConfigError: an unknown name or a bad file (the loader's message), or two different files
+            with one scenario name.
+    """
+    out, seen = [], {}
+    for name in names:
+        for item in SUITES.get(name, (name,)):
+            s = load_scenario(item)
+            if s.name in seen:
+                if Path(seen[s.name]).resolve() != Path(s.source).resolve():
+                    raise ConfigError(
+                        None,
+                        "SCENARIO",
+                        item,
+                        f"its name {s.name!r} is also the name of {seen[s.name]}",
+                    )
+                continue
+            seen[s.name] = s.source
+            out.append(s)
+    return out
+
+
+def _digest(path: str) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.6g}"
+    return str(v)
+
+
+def _row_from_result(job: BenchJob, result) -> dict:
+    d = result.to_dict()
+    comp = d["compute_ms"]
+    planner = comp.get("per_component", {}).get("planner", {})
+    row = {"scenario": job.scenario, "method": job.method, "seed": job.seed}
+    row["outcome"] = d["outcome"]
+    for k in _METRICS:
+        row[k] = d[k]
+    row["control_p50_ms"] = comp["p50"]
+    row["control_p99_ms"] = comp["p99"]
+    row["planner_max_ms"] = planner.get("max") if planner.get("calls") else None
+    row["sim_time_s"] = d["sim_time_s"]
+    row["wall_time_s"] = d["wall_time_s"]
+    row["error"] = ""
+    return row
+
+
+def _error_row(job: BenchJob, message: str, wall: float) -> dict:
+    row = dict.fromkeys(RESULT_COLUMNS)
+    row.update(scenario=job.scenario, method=job.method, seed=job.seed, outcome="error")
+    row.update(wall_time_s=wall, error=message.replace("\n", " ")[:500])
+    return row
+
+
+def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
+    """Run one episode (in a worker); never raises: a failure becomes an ``error`` row."""
+    from drake_nav.episode import run_episode, write_episode
+
+    start = time.perf_counter()
+    try:
+        scenario = load_scenario(job.source)
+        result = run_episode(scenario, job.method, job.seed)
+        if runs_dir is not None:
+            write_episode(result, Path(runs_dir) / job.run_dir_name)
+        return _row_from_result(job, result)
+    except Exception as e:  # reported in the row, counted as an `error` outcome
+        return _error_row(job, f"{type(e).__name__}: {e}", time.perf_counter() - start)
+
+
+def _init_worker() -> None:
+    for k in _BLAS_ENV:
+        os.environ[k] = "1"
+    try:  # BLAS pools already started by an import in the spawned child
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(1)
+    except ImportError:  # pragma: no cover - scikit-learn depends on threadpoolctl
+        pass
+
+
+# ---------------------------------------------------------------------------------------------
+# results.csv
+
+
+def _csv_line(row: dict) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow([_fmt(row.get(c)) for c in RESULT_COLUMNS])
+    return buf.getvalue()
+
+
+def _parse_row(fields: list) -> dict:
+    """One results.csv record as a typed row; ValueError says what is wrong."""
+    if len(fields) != len(RESULT_COLUMNS):
+        raise ValueError(f"{len(fields)} fields, expected {len(RESULT_COLUMNS)}")
+    raw = dict(zip(RESULT_COLUMNS, fields, strict=True))
+    if not raw["scenario"] or not raw["method"]:
+        raise ValueError("empty scenario or method")
+    row: dict = {"scenario": raw["scenario"], "method": raw["method"]}
+    try:
+        row["seed"] = int(raw["seed"])
+    except ValueError:
+        raise ValueError(f"seed = {raw['seed']!r} is not an integer") from None
+    if raw["outcome"] not in OUTCOMES:
+        raise ValueError(f"outcome = {raw['outcome']!r} is not one of {', '.join(OUTCOMES)}")
+    row["outcome"] = raw["outcome"]
+    for c in RESULT_COLUMNS[4:-1]:
+        if raw[c] == "":
+            row[c] = None
+            continue
+        try:
+            row[c] = float(raw[c])
+        except ValueError:
+            raise ValueError(f"{c} = {raw[c]!r} is not a number") from None
+    if row["outcome"] != "error" and row["sim_time_s"] is None:
+        raise ValueError("sim_time_s is empty")
+    row["error"] = raw["error"]
+    return row
+
+
+def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = None):
+    """Read results.csv: (rows keyed by (scenario, method, seed), corrupt (line number, text,
+    reason) list). A duplicate key keeps the first row and counts the rest as corrupt."""
+    path = Path(path)
+    rows: dict = {}
+    bad: list = []
+    if not path.exists():
+        return rows, bad
+    data = path.read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        text = data.decode("utf-8", errors="replace")
+    lines = text.split("\n")
+    torn = lines[-1] != ""  # the last write did not finish its line
+    if not torn:
+        lines = lines[:-1]
+    if not lines or lines[0] != ",".join(RESULT_COLUMNS):
+        head = lines[0] if lines else ""
+        raise ConfigError(
+            str(path),
+            "(header)",
+            head[:80],
+            f"not a drake-nav results file (expected {','.join(RESULT_COLUMNS[:4])},...)",
+        )
+    for number, line in enumerate(lines[1:], start=2):
+        try:
+            if torn and number == len(lines):
+                raise ValueError("incomplete last line (the bench was interrupted mid-write)")
+            fields = next(csv.reader([line]))
+            row = _parse_row(fields)
+            key = (row["scenario"], row["method"], row["seed"])
+            if key in rows:
+                raise ValueError(f"duplicate of an earlier row for {key}")
+            rows[key] = row
+        except (ValueError, csv.Error, StopIteration) as e:
+            bad.append((number, line, str(e) or type(e).__name__))
+            if warn is not None:
+                warn(f"{path}:{number}: corrupt row ({e}): {line[:60]!r}")
+    return rows, bad
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _rewrite_results(path: Path, rows: dict, bad: list) -> None:
+    """Set corrupt lines aside in results.rejected.csv and rewrite results.csv without them."""
+    rejected = path.with_name("results.rejected.csv")
+    with open(rejected, "a", encoding="utf-8") as f:
+        for number, line, reason in bad:
+            f.write(f"# line {number}: {reason}\n{line}\n")
+    body = "".join(_csv_line(r) for r in rows.values())
+    _write_atomic(path, ",".join(RESULT_COLUMNS) + "\n" + body)
+
+
+class _Appender:
+    """Appends rows to results.csv: one ``os.write`` per row on O_APPEND, then fsync."""
+
+    def __init__(self, path: Path):
+        if not path.exists():
+            _write_atomic(path, ",".join(RESULT_COLUMNS) + "\n")
+        self._fd = os.open(path, os.O_WRONLY | os.O_APPEND)
+
+    def append(self, row: dict) -> None:
+        os.write(self._fd, _csv_line(row).encode("utf-8"))
+        os.fsync(self._fd)
+
+    def close(self) -> None:
+        os.close(self._fd)
+
+
+# ---------------------------------------------------------------------------------------------
+# progress
+
+
+class _Progress:
+    """A one-line progress bar on a terminal; one line per episode otherwise."""
+
+    def __init__(self, total: int, done: int, stream=None, enabled: bool = True):
+        self.total, self.done, self.stream = total, done, stream or sys.stderr
+        self.enabled = enabled
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.start = time.perf_counter()
+        self.started_at = done
+        if enabled and done:
+            self.stream.write(f"resuming: {done} of {total} episodes already in results.csv\n")
+
+    def update(self, row: dict) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        elapsed = time.perf_counter() - self.start
+        ran = self.done - self.started_at
+        eta = elapsed / ran * (self.total - self.done) if ran else 0.0
+        frac = self.done / max(self.total, 1)
+        bar = "#" * int(24 * frac) + "-" * (24 - int(24 * frac))
+        what = f"{row['scenario']} {row['method']} seed {row['seed']}: {row['outcome']}"
+        text = (
+            f"[{bar}] {self.done}/{self.total} {100 * frac:3.0f}% "
+            f"{_clock(elapsed)} elapsed, eta {_clock(eta)}  {what}"
+        )
+        if self.tty:
+            self.stream.write("\r\x1b[2K" + text)
+            if self.done == self.total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    m, s = divmod(round(seconds), 60)
+    return f"{m}:{s:02d}"
+
+
+# ---------------------------------------------------------------------------------------------
+# the bench
+
+
+def _check_manifest(out: Path, scenarios, methods, force: bool) -> dict:
+    manifest_path = out / "bench.json"
+    digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
+    old = {}
+    if manifest_path.exists():
+        try:
+            old = json.loads(manifest_path.read_text(encoding="utf-8"))["scenarios"]
+            if not isinstance(old, dict):
+                raise TypeError("scenarios is not a mapping")
+        except (ValueError, KeyError, TypeError) as e:
+            raise ConfigError(
+                str(manifest_path),
+                "(root)",
+                "...",
+                f"unreadable bench manifest ({e}); use --force to start over",
+            ) from None
+    if not force:
+        for name, info in digests.items():
+            if name in old and old[name].get("sha256") != info["sha256"]:
+                raise ConfigError(
+                    None,
+                    "--out",
+                    str(out),
+                    f"holds results of a different scenario {name!r} (its file changed since: "
+                    f"{old[name].get('source')}); use --force to discard them or another --out",
+                )
+    merged = {**old, **digests}
+    _write_atomic(manifest_path, json.dumps({"version": 1, "scenarios": merged}, indent=2) + "\n")
+    return merged
+
+
+def run_bench(
+    scenarios: Sequence[str],
+    methods: Sequence[str] = ("gvo_rrt", "gvo", "dwa"),
+    runs: int = 10,
+    jobs: int | None = None,
+    out: "str | Path" = "out/bench",
+    *,
+    first_seed: int = 0,
+    force: bool = False,
+    figures: bool = True,
+    keep_runs: bool = True,
+    progress: bool = True,
+    stream=None,
+) -> dict:
+    """Run every (scenario, method, seed) episode not yet in ``out/results.csv``, then write the
+    summary and figures. Returns ``{"rows": ..., "ran": n, "summary": ...}``.
+
+    Args:
+        scenarios: built-in names, YAML paths or suite names (``paper``).
+        methods: navigation methods (``gvo_rrt``, ``gvo``, ``dwa``).
+        runs: seeds per (scenario, method): first_seed ... first_seed + runs - 1.
+        jobs: worker processes (default: the machine's cores); 1 runs in this process.
+        out: the bench directory (created; an existing one is resumed).
+        force: discard the directory's earlier results first.
+        figures: write the PNG figures.
+        keep_runs: write every episode's files to ``out/runs/``.
+    """
+    from drake_nav.navigation import METHODS
+
+    stream = stream or sys.stderr
+    methods = list(dict.fromkeys(methods))
+    if not methods:
+        raise ConfigError(None, "--methods", "", "name at least one method")
+    for m in methods:
+        if m not in METHODS:
+            raise ConfigError(None, "--methods", m, f"must be one of {', '.join(METHODS)}")
+    if not isinstance(runs, int) or runs < 1:
+        raise ConfigError(None, "--runs", runs, "must be an integer >= 1")
+    if not isinstance(first_seed, int) or first_seed < 0:
+        raise ConfigError(None, "--first-seed", first_seed, "must be an integer >= 0")
+    jobs = (os.cpu_count() or 1) if jobs is None else jobs
+    if not isinstance(jobs, int) or jobs < 1:
+        raise ConfigError(None, "--jobs", jobs, "must be an integer >= 1")
+    loaded = expand_scenarios(scenarios)
+    if not loaded:
+        raise ConfigError(None, "SCENARIO", "", "name at least one scenario")
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(None, "--out", str(out), "exists and is not a directory")
+    if force and out.exists():
+        for name in (
+            "results.csv",
+            "results.rejected.csv",
+            "bench.json",
+            "summary.md",
+            "summary.csv",
+        ):
+            (out / name).unlink(missing_ok=True)
+        for name in ("runs", "figures"):
+            shutil.rmtree(out / name, ignore_errors=True)
+    out.mkdir(parents=True, exist_ok=True)
+    _check_manifest(out, loaded, methods, force)
+    results_path = out / "results.csv"
+    rows, bad = read_results(results_path, warn=lambda m: stream.write(f"warning: {m}\n"))
+    if bad:
+        _rewrite_results(results_path, rows, bad)
+        stream.write(
+            f"warning: {len(bad)} corrupt row(s) of {results_path} moved to "
+            f"{results_path.with_name('results.rejected.csv')}; their episodes run again\n"
+        )
+    wanted = [
+        BenchJob(s.name, s.source, m, seed)
+        for seed in range(first_seed, first_seed + runs)
+        for s in loaded
+        for m in methods
+    ]
+    todo = [j for j in wanted if j.key not in rows]
+    bar = _Progress(len(wanted), len(wanted) - len(todo), stream, progress)
+    runs_dir = str(out / "runs") if keep_runs else None
+    appender = _Appender(results_path)
+    try:
+        if jobs == 1 or len(todo) <= 1:
+            for job in todo:
+                row = _run_job(job, runs_dir)
+                appender.append(row)
+                rows[job.key] = row
+                bar.update(row)
+        else:
+            saved = {k: os.environ.get(k) for k in _BLAS_ENV}
+            for k in _BLAS_ENV:  # inherited by the spawned workers before numpy loads
+                os.environ[k] = "1"
+            try:
+                ctx = multiprocessing.get_context("spawn")
+                with cf.ProcessPoolExecutor(
+                    max_workers=min(jobs, len(todo)), mp_context=ctx, initializer=_init_worker
+                ) as pool:
+                    futures = {pool.submit(_run_job, job, runs_dir): job for job in todo}
+                    try:
+                        for fut in cf.as_completed(futures):
+                            job = futures[fut]
+                            try:
+                                row = fut.result()
+                            except Exception as e:  # the worker process died
+                                row = _error_row(job, f"worker failed: {e}", 0.0)
+                            appender.append(row)
+                            rows[job.key] = row
+                            bar.update(row)
+                    except BaseException:
+                        for f in futures:
+                            f.cancel()
+                        raise
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
+    finally:
+        appender.close()
+    selected = [rows[j.key] for j in wanted]
+    summary = summarize(selected)
+    write_summary(summary, out, runs=runs)
+    if figures:
+        from drake_nav.plots import bench_figures
+
+        bench_figures(out, selected, summary)
+    return {"rows": selected, "ran": len(todo), "summary": summary}
+
+
+# ---------------------------------------------------------------------------------------------
+# summary
+
+SUMMARY_COLUMNS = (
+    "scenario",
+    "method",
+    "runs",
+    "success_rate",
+    "collision_rate",
+    "timeout_rate",
+    "error_rate",
+    "time_to_goal_mean",
+    "time_to_goal_std",
+    "path_length_mean",
+    "min_pedestrian_distance_mean",
+    "min_pedestrian_distance_min",
+    "personal_space_time_mean",
+    "danger_rate_mean",
+    "impact_speed_max",
+    "mean_abs_dw_dt_mean",
+    "control_p99_ms_max",
+    "planner_max_ms_max",
+)
+
+
+def _mean(values) -> float | None:
+    v = [x for x in values if x is not None and math.isfinite(x)]
+    return float(np.mean(v)) if v else None
+
+
+def summarize(rows: Sequence[dict]) -> list[dict]:
+    """Per (scenario, method), in first-seen order: outcome rates and metric statistics.
+
+    ``time_to_goal`` mean and std (population, ddof 0) are over successes; path length and the
+    comfort metrics over episodes that did not error; ``min_pedestrian_distance_min`` is the
+    closest any episode came to a person.
+    """
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["scenario"], r["method"]), []).append(r)
+    out = []
+    for (scen, method), rs in groups.items():
+        n = len(rs)
+        rate = {o: sum(r["outcome"] == o for r in rs) / n for o in OUTCOMES}
+        ok = [r for r in rs if r["outcome"] != "error"]
+        ttg = [r["time_to_goal"] for r in rs if r["outcome"] == "success"]
+        ttg = [t for t in ttg if t is not None]
+        dmin = [
+            r["min_pedestrian_distance"] for r in ok if r["min_pedestrian_distance"] is not None
+        ]
+        impact = [r["impact_speed"] for r in ok if r["impact_speed"] is not None]
+        p99 = [r["control_p99_ms"] for r in ok if r["control_p99_ms"] is not None]
+        pmax = [r["planner_max_ms"] for r in ok if r["planner_max_ms"] is not None]
+        out.append(
+            {
+                "scenario": scen,
+                "method": method,
+                "runs": n,
+                "success_rate": rate["success"],
+                "collision_rate": rate["collision"],
+                "timeout_rate": rate["timeout"],
+                "error_rate": rate["error"],
+                "time_to_goal_mean": float(np.mean(ttg)) if ttg else None,
+                "time_to_goal_std": float(np.std(ttg)) if ttg else None,
+                "path_length_mean": _mean(r["path_length"] for r in ok),
+                "min_pedestrian_distance_mean": _mean(dmin),
+                "min_pedestrian_distance_min": min(dmin) if dmin else None,
+                "personal_space_time_mean": _mean(r["personal_space_time"] for r in ok),
+                "danger_rate_mean": _mean(r["danger_rate"] for r in ok),
+                "impact_speed_max": max(impact) if impact else None,
+                "mean_abs_dw_dt_mean": _mean(r["mean_abs_dw_dt"] for r in ok),
+                "control_p99_ms_max": max(p99) if p99 else None,
+                "planner_max_ms_max": max(pmax) if pmax else None,
+            }
+        )
+    return out
+
+
+def _md(v, digits=2) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def summary_markdown(summary: Sequence[dict]) -> str:
+    """The summary as a Markdown table (rates in %, times in s, distances in m)."""
+    head = (
+        "| scenario | method | runs | success | collision | timeout | error | time to goal (s) "
+        "| path (m) | min dist to person (m) mean / min | personal space (s) | impact (m/s) "
+        "| control p99 (ms) |\n"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+    )
+    lines = []
+    for s in summary:
+        ttg = (
+            f"{s['time_to_goal_mean']:.2f} ± {s['time_to_goal_std']:.2f}"
+            if s["time_to_goal_mean"] is not None
+            else "-"
+        )
+        lines.append(
+            f"| {s['scenario']} | {s['method']} | {s['runs']} "
+            f"| {100 * s['success_rate']:.0f}% | {100 * s['collision_rate']:.0f}% "
+            f"| {100 * s['timeout_rate']:.0f}% | {100 * s['error_rate']:.0f}% | {ttg} "
+            f"| {_md(s['path_length_mean'])} "
+            f"| {_md(s['min_pedestrian_distance_mean'])} "
+            f"/ {_md(s['min_pedestrian_distance_min'])} "
+            f"| {_md(s['personal_space_time_mean'])} | {_md(s['impact_speed_max'])} "
+            f"| {_md(s['control_p99_ms_max'], 1)} |"
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+def write_summary(summary: Sequence[dict], out: "str | Path", runs: int | None = None) -> None:
+    """Write ``summary.md`` and ``summary.csv`` (atomically) to the bench directory."""
+    out = Path(out)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(SUMMARY_COLUMNS)
+    for s in summary:
+        w.writerow([_fmt(s[c]) for c in SUMMARY_COLUMNS])
+    _write_atomic(out / "summary.csv", buf.getvalue())
+    intro = (
+        "# drake-nav bench summary\n\n"
+        "Rates over all runs; time to goal: mean ± std over successes; distances surface to "
+        "surface; impact: the largest relative speed at a collision.\n\n"
+    )
+    _write_atomic(out / "summary.md", intro + summary_markdown(summary))

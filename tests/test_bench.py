@@ -1,0 +1,266 @@
+"""`drake-nav bench` and `drake-nav plot`: results, resume, corrupt rows, summary, figures."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from drake_nav.bench import (
+    RESULT_COLUMNS,
+    SUMMARY_COLUMNS,
+    read_results,
+    run_bench,
+    summarize,
+)
+from drake_nav.cli import main
+from drake_nav.plots import ELLIPSE_68_D2, _ellipse_axes
+
+# A small room: the robot crosses 2.7 m while a person walks alongside (3-6 s episodes).
+SMALL = """\
+time_limit: {limit}
+world:
+  bounds: [0.0, 0.0, 4.0, 3.0]
+  boxes:
+    - {{center: [2.0, 0.4], size: [0.4, 0.4]}}
+robot:
+  start: [0.6, 1.5, 0.0]
+  goal: [3.3, 1.5]
+pedestrians:
+  - waypoints: [[1.2, 2.5], [3.6, 2.5]]
+    speed: 0.6
+    start_time_jitter: 1.0
+"""
+
+
+@pytest.fixture
+def small(tmp_path):
+    path = tmp_path / "small.yaml"
+    path.write_text(SMALL.format(limit=10.0))
+    return path
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _keys(rows):
+    return sorted((r["scenario"], r["method"], int(r["seed"])) for r in rows)
+
+
+def test_bench_writes_results_summary_and_figures(small, tmp_path):
+    out = tmp_path / "bench"
+    report = run_bench([str(small)], ["gvo", "dwa"], runs=2, jobs=2, out=out, progress=False)
+    assert report["ran"] == 4
+    with open(out / "results.csv") as f:
+        assert f.readline().strip().split(",") == list(RESULT_COLUMNS)
+    rows = _rows(out / "results.csv")
+    assert _keys(rows) == [("small", m, s) for m in ("dwa", "gvo") for s in (0, 1)]
+    for r in rows:
+        result = json.loads(
+            (out / "runs" / f"small_{r['method']}_{r['seed']}" / "result.json").read_text()
+        )
+        assert r["outcome"] == result["outcome"] in ("success", "collision", "timeout")
+        assert float(r["sim_time_s"]) == pytest.approx(result["sim_time_s"], rel=1e-5)
+        assert float(r["sim_time_s"]) <= 10.0 + 0.02
+    # The summary, recomputed here from the rows.
+    summary = _rows(out / "summary.csv")
+    assert list(summary[0]) == list(SUMMARY_COLUMNS)
+    for s in summary:
+        mine = [r for r in rows if r["method"] == s["method"]]
+        assert int(s["runs"]) == 2
+        for outcome in ("success", "collision", "timeout"):
+            rate = sum(r["outcome"] == outcome for r in mine) / 2
+            assert float(s[f"{outcome}_rate"]) == pytest.approx(rate)
+        times = [float(r["time_to_goal"]) for r in mine if r["outcome"] == "success"]
+        if times:
+            assert float(s["time_to_goal_mean"]) == pytest.approx(np.mean(times), rel=1e-5)
+            assert float(s["time_to_goal_std"]) == pytest.approx(np.std(times), abs=1e-5)
+    md = (out / "summary.md").read_text()
+    assert "| small | gvo | 2 |" in md and "| small | dwa | 2 |" in md
+    for name in ("fig8.png", "fig7a_small_gvo.png", "fig7b_small_dwa.png"):
+        data = (out / "figures" / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_bench_is_deterministic_across_workers(small, tmp_path):
+    """The same seed gives the same episode in a worker process and in this one."""
+    a = run_bench(
+        [str(small)], ["gvo"], runs=2, jobs=2, out=tmp_path / "a", progress=False, figures=False
+    )
+    b = run_bench(
+        [str(small)], ["gvo"], runs=2, jobs=1, out=tmp_path / "b", progress=False, figures=False
+    )
+    skip = {"wall_time_s", "control_p50_ms", "control_p99_ms", "planner_max_ms"}
+    for ra, rb in zip(a["rows"], b["rows"], strict=True):
+        assert {k: v for k, v in ra.items() if k not in skip} == {
+            k: v for k, v in rb.items() if k not in skip
+        }
+    ta = (tmp_path / "a" / "runs" / "small_gvo_1" / "trajectory.csv").read_bytes()
+    tb = (tmp_path / "b" / "runs" / "small_gvo_1" / "trajectory.csv").read_bytes()
+    assert ta == tb
+
+
+def test_bench_resumes_and_reports_a_torn_line(small, tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert run_bench([str(small)], ["gvo"], runs=1, jobs=1, out=out, figures=False)["ran"] == 1
+    # More seeds later: only the missing ones run.
+    assert run_bench([str(small)], ["gvo"], runs=3, jobs=1, out=out, figures=False)["ran"] == 2
+    assert "resuming: 1 of 3" in capsys.readouterr().err
+    # A write cut by a kill: the last row lacks its end; it is reported, set aside and rerun.
+    text = (out / "results.csv").read_text()
+    (out / "results.csv").write_text(text[: len(text) - 25])
+    report = run_bench([str(small)], ["gvo"], runs=3, jobs=1, out=out, figures=False)
+    err = capsys.readouterr().err
+    assert report["ran"] == 1
+    assert "results.csv:4: corrupt row (incomplete last line" in err
+    assert "moved to" in err and (out / "results.rejected.csv").is_file()
+    rows = _rows(out / "results.csv")
+    assert _keys(rows) == [("small", "gvo", s) for s in range(3)]
+    # Nothing left to do.
+    assert run_bench([str(small)], ["gvo"], runs=3, jobs=1, out=out, figures=False)["ran"] == 0
+
+
+def test_a_corrupt_middle_row_is_reported_not_dropped(small, tmp_path, capsys):
+    out = tmp_path / "bench"
+    run_bench([str(small)], ["gvo"], runs=2, jobs=1, out=out, figures=False, progress=False)
+    lines = (out / "results.csv").read_text().splitlines(keepends=True)
+    fields = lines[1].split(",")
+    fields[3] = "sucess"
+    bad = ",".join(fields)
+    (out / "results.csv").write_text(lines[0] + bad + lines[2])
+    rows, corrupt = read_results(out / "results.csv")
+    assert len(rows) == 1 and corrupt[0][0] == 2 and "outcome" in corrupt[0][2]
+    assert main(["plot", str(out)]) == 0
+    assert "results.csv:2: corrupt row (outcome = " in capsys.readouterr().err
+
+
+def test_bench_refuses_a_changed_scenario_unless_forced(small, tmp_path):
+    out = tmp_path / "bench"
+    run_bench([str(small)], ["gvo"], runs=1, jobs=1, out=out, figures=False, progress=False)
+    small.write_text(SMALL.format(limit=6.0))
+    with pytest.raises(Exception, match="holds results of a different scenario 'small'"):
+        run_bench([str(small)], ["gvo"], runs=1, jobs=1, out=out, progress=False)
+    report = run_bench(
+        [str(small)], ["gvo"], runs=1, jobs=1, out=out, force=True, figures=False, progress=False
+    )
+    assert report["ran"] == 1 and float(report["rows"][0]["sim_time_s"]) <= 6.02
+
+
+def test_bench_killed_and_restarted_completes_the_set(small, tmp_path):
+    """SIGKILL the CLI bench once two rows are in, restart it: no duplicate, none missing."""
+    out = tmp_path / "bench"
+    cmd = [
+        sys.executable,
+        "-m",
+        "drake_nav.cli",
+        "bench",
+        str(small),
+        "--methods",
+        "gvo",
+        "--runs",
+        "4",
+        "--jobs",
+        "1",
+        "--out",
+        str(out),
+        "--no-figures",
+        "--quiet",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (out / "results.csv").exists() and len(_rows(out / "results.csv")) >= 2:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = len(_rows(out / "results.csv"))
+    assert 2 <= done < 4
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert _keys(_rows(out / "results.csv")) == [("small", "gvo", s) for s in range(4)]
+    assert f"ran {4 - done} episode(s)" in res.stdout
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["nowhere"], "no built-in scenario of that name"),
+        (["scene1", "--methods", "gvo,astar"], "--methods = 'astar': must be one of"),
+        (["scene1", "--runs", "0"], "--runs = 0: must be an integer >= 1"),
+        (["scene1", "--jobs", "0"], "--jobs = 0: must be an integer >= 1"),
+        (["scene1", "--first-seed", "-1"], "--first-seed = -1: must be an integer >= 0"),
+    ],
+)
+def test_bench_bad_input(args, message, capsys, tmp_path):
+    assert main(["bench", *args, "--out", str(tmp_path / "b")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_plot_an_episode_dir_and_bad_dirs(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["run", "crossing", "--method", "gvo_rrt", "--out", str(run)]) == 0
+    paths = _rows(run / "paths.csv")
+    assert paths and int(paths[-1]["plan"]) >= 0  # gvo_rrt records its plans
+    assert main(["plot", str(run)]) == 0
+    for name in ("fig7a.png", "fig7b.png"):
+        assert (run / name).read_bytes()[:4] == b"\x89PNG"
+    assert main(["plot", str(tmp_path / "none")]) == 2
+    assert "DIR = " in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert main(["plot", str(tmp_path / "empty")]) == 2
+    assert "holds neither results.csv" in capsys.readouterr().err
+
+
+def test_ellipse_of_a_covariance_is_the_68_percent_region():
+    assert chi2.ppf(0.6827, 2) == pytest.approx(ELLIPSE_68_D2, abs=2e-3)
+    a, b, ang = _ellipse_axes(np.diag([4.0, 1.0]))
+    assert (a, b) == pytest.approx((2 * np.sqrt(ELLIPSE_68_D2), np.sqrt(ELLIPSE_68_D2)))
+    assert np.cos(ang) ** 2 == pytest.approx(1.0)
+    r = np.array([[np.cos(0.5), -np.sin(0.5)], [np.sin(0.5), np.cos(0.5)]])
+    a, b, ang = _ellipse_axes(r @ np.diag([9.0, 0.25]) @ r.T)
+    assert (a, b) == pytest.approx((3 * np.sqrt(ELLIPSE_68_D2), 0.5 * np.sqrt(ELLIPSE_68_D2)))
+    assert np.tan(ang) == pytest.approx(np.tan(0.5))
+
+
+def test_summary_rates_and_times():
+    rows = [
+        {
+            "scenario": "s",
+            "method": "m",
+            "seed": i,
+            "outcome": o,
+            "time_to_goal": t,
+            "path_length": 1.0,
+            "min_pedestrian_distance": d,
+            "min_static_clearance": 0.5,
+            "personal_space_time": 0.0,
+            "danger_rate": 0.0,
+            "impact_speed": None,
+            "mean_abs_dw_dt": 0.1,
+            "control_p99_ms": 5.0,
+            "planner_max_ms": None,
+        }
+        for i, (o, t, d) in enumerate(
+            [
+                ("success", 10.0, 0.5),
+                ("success", 12.0, 0.3),
+                ("timeout", None, 1.0),
+                ("collision", None, 0.0),
+            ]
+        )
+    ]
+    (s,) = summarize(rows)
+    assert (s["success_rate"], s["timeout_rate"], s["collision_rate"]) == (0.5, 0.25, 0.25)
+    assert (s["time_to_goal_mean"], s["time_to_goal_std"]) == (11.0, 1.0)
+    assert s["min_pedestrian_distance_min"] == 0.0
+    assert s["min_pedestrian_distance_mean"] == pytest.approx(0.45)
