@@ -282,3 +282,48 @@ def test_paper_scenes_load_and_plan(name):
     report = plan_on_scenario(s)
     assert report.status == "ok", report.result.reason
     check_bounds(report, s)
+
+
+def _boxes_map(seed: int):
+    """benchmarks/planner_vs_ompl.py's random map: 10 x 10 m, 15 boxes, no walls."""
+    rng = np.random.default_rng(seed)
+    boxes = []
+    while len(boxes) < 15:
+        c, size = rng.uniform(1.0, 9.0, 2), rng.uniform(0.4, 1.6, 2)
+        if min(np.linalg.norm(c - [0.5, 0.5]), np.linalg.norm(c - [9.5, 9.5])) < 1.5:
+            continue
+        boxes.append(
+            f"{{center: {c.tolist()}, size: {size.tolist()}, yaw: {rng.uniform(0, 3.14159)}}}"
+        )
+    return scenario_from_string(
+        f"world: {{bounds: [0, 0, 10, 10], walls: false, boxes: [{', '.join(boxes)}]}}\n"
+        "robot: {start: [0.5, 0.5, 0.785], goal: [9.5, 9.5]}\n"
+    )
+
+
+def test_a_route_too_tight_to_smooth_falls_back_to_the_first_pass():
+    """Benchmark map 7 (clearance 0.3 m): the informed pass's route through narrow gaps left no
+    spline or fillet within the bounds (it ended ``no_path``); the first pass's route does."""
+    import dataclasses as dc
+
+    s = _boxes_map(7)
+    cmap = rasterize(lambda p: static_distance(s, p), [0, 0, 10, 10], 0.05, 0.5)
+    params = dc.replace(P.planner, clearance_margin=0.1)
+    r = plan_path(
+        np.array([0.5, 0.5, np.pi / 4]),
+        np.array([9.5, 9.5]),
+        cmap,
+        params,
+        robot_radius=0.2,
+        kappa_max=np.pi / 0.8,
+        rng=rng_for(0, "planner", 0),
+        bounds=np.array([0, 0, 10, 10.0]),
+    )
+    assert r.status == "ok", r.reason
+    sm = r.smooth
+    fine_s = np.arange(0.0, sm["s"][-1], 0.01)
+    fine = np.column_stack(
+        [np.interp(fine_s, sm["s"], sm["x"]), np.interp(fine_s, sm["s"], sm["y"])]
+    )
+    assert np.min(static_distance(s, fine)) > 0.3
+    assert np.max(np.abs(sm["curvature"])) <= np.pi / 0.8

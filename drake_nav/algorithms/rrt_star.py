@@ -500,18 +500,26 @@ def plan_path(
     ellipse = ((start + goal) / 2.0, a, b, angle)
     # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
     # obstacles at its threshold, and the spline or fillet needs room to round its corners.
-    short = shortcut_path(raw, float(start_pose[2]), cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
+    yaw = float(start_pose[2])
+    short = shortcut_path(raw, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
+    # (tree path it came from, path to smooth): this pass's, then the first pass's (another
+    # route, where this one's corners leave a spline no room).
+    candidates = [(raw, short), (raw, raw)]
+    if raw is not first_raw:
+        roomy = shortcut_path(first_raw, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
+        candidates += [(first_raw, roomy), (first_raw, first_raw)]
     smooth = None
-    for candidate in (short, raw):
+    for origin, candidate in candidates:
         smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
         if smooth is not None:
+            raw = origin
             break
-    for candidate in (short, raw):  # the last resort: straight lines and circular fillets
+    for origin, candidate in candidates:  # the last resort: straight lines and fillets
         if smooth is not None:
             break
         out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing)
         if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
-            smooth = out
+            smooth, raw = out, origin
     if smooth is None:
         return PlanResult(
             "no_path",
