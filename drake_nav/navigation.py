@@ -149,6 +149,7 @@ def build_navigation_diagram(
         b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
         b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
         b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
+        b.Connect(clusterer.GetOutputPort("static_map"), gvo.GetInputPort("static_map"))
         command_port = gvo.GetOutputPort("command")
     b.Connect(command_port, controller.GetInputPort("command"))
     b.Connect(controller.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)

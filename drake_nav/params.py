@@ -165,6 +165,7 @@ class TrackerParams(_Validated):
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted
     moving_speed: float = num(0.25, gt=0.0)  # m/s, speed a track must show to be `moving`
     moving_chi2: float = num(9.21, gt=0.0)  # v^T P_v^-1 v above this: the speed is significant
+    max_speed: float = num(2.5, gt=0.0)  # m/s, a track significantly faster is no person: deleted
     max_tracks: int = num(32, ge=1)  # cap on simultaneous tracks (oldest tentative dropped)
     radius_floor_std: float = num(0.01, gt=0.0)  # m, floor on a track's radius uncertainty
 

@@ -166,6 +166,40 @@ def test_system_fixvalue_eval():
     assert len(diag.verdicts) == len(diag.actions) == len(diag.t_min)
 
 
+def test_system_avoids_a_mapped_wall_the_scan_cannot_see():
+    """A hard left turn sweeps into a wall that is only in the static map (behind, in the
+    lidar's blind sector): with the map the arc is rejected, without it it is followed."""
+    from drake_nav.messages import StaticMap
+
+    log_odds = np.zeros((100, 100))  # 5 cm cells from (-2.5, -2.5)
+    log_odds[59, 30:70] = 3.0  # a wall along y = 0.475 m, x in [-1, 1]
+    wall_map = StaticMap(np.array([-2.5, -2.5]), 0.05, log_odds, 0.5, t=1.0)
+    u_star = np.array([0.8, 2.0])  # radius 0.4 m: the arc reaches y = 0.8 m
+
+    def run(with_map):
+        dut = GVOSelector(GP, PL, 1.0 / 15.0)
+        context = dut.CreateDefaultContext()
+        dut.GetInputPort("reference_action").FixValue(context, u_star)
+        dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
+        dut.GetInputPort("robot_velocity").FixValue(context, u_star)
+        dut.GetInputPort("static_points").FixValue(context, np.zeros((0, 2)))
+        dut.GetInputPort("tracks").FixValue(context, Tracks.empty())
+        if with_map:
+            dut.GetInputPort("static_map").FixValue(context, wall_map)
+        Simulator(dut, context).AdvanceTo(0.01)
+        return dut.GetOutputPort("command").Eval(context), dut.GetOutputPort("diagnostics").Eval(
+            context
+        )
+
+    command, diag = run(False)
+    assert diag.mode == "follow"
+    np.testing.assert_allclose(command, u_star)
+    command, diag = run(True)
+    assert diag.mode in ("avoid", "stop") and not np.allclose(command, u_star)
+    poses = arc_poses(ORIGIN, command[0], command[1], np.arange(0.1, 1.2, 0.05))
+    assert np.max(poses[:, 1]) < 0.475 - PL.robot_radius  # the chosen arc keeps off the wall
+
+
 # --- closed loop: world, lidar, perception, a straight-to-goal reference, GVO ---------------
 # (the navigation diagram's "gvo" method is exactly that minimal diagram)
 

@@ -292,3 +292,14 @@ def test_small_dbscan_agrees_with_scikit_learn():
         for i in core:
             for j in core:
                 assert (ours[i] == ours[j]) == (ref[i] == ref[j]), trial
+
+
+@pytest.mark.parametrize("speed,kept", [(1.5, True), (4.0, False)])
+def test_a_track_faster_than_any_walker_is_deleted(speed, kept):
+    """1.5 m/s (a brisk walker) is tracked; 4 m/s (clutter, e.g. a wall beside a spinning
+    robot) is deleted once its speed is significant (max_speed 2.5 m/s)."""
+    rng = np.random.default_rng(5)
+    v = np.array([speed, 0.0])
+    states = run_tracker([[np.array([1.0, 2.0]) + v * k * DT] for k in range(45)], rng)
+    tracked = [len(s) > 0 and s.confirmed(P).any() for s in states[-15:]]
+    assert all(tracked) if kept else not any(tracked)

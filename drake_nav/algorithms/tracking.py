@@ -14,7 +14,8 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
 4. unassociated tracks coast (prediction only, covariance growing) and are deleted after
    ``max_misses`` (``tentative_max_misses`` before confirmation); unassociated clusters start
    tentative tracks, confirmed after ``confirm_hits``;
-5. :func:`moving_flags` — ``moving`` once the speed estimate is both above ``moving_speed`` and
+5. tracks significantly faster than ``max_speed`` are deleted (:func:`implausibly_fast`);
+6. :func:`moving_flags` — ``moving`` once the speed estimate is both above ``moving_speed`` and
    significant (``v^T P_v^-1 v > moving_chi2``), with hysteresis (it stays moving while the
    speed is above half the threshold).
 """
@@ -187,6 +188,17 @@ def update_tracks(
     return dc.replace(state, x=x, P=P, hits=hits, misses=misses)
 
 
+def implausibly_fast(state: TrackState, params: TrackerParams) -> np.ndarray:
+    """(K,) bool: the speed estimate is above max_speed and significant — no walking person
+    moves so fast; such tracks come from clutter (e.g. a wall beside a robot that spins)."""
+    v = state.x[:, 2:]
+    speed = np.linalg.norm(v, axis=1)
+    if len(v) == 0:
+        return np.zeros(0, bool)
+    significance = np.einsum("ki,kij,kj->k", v, np.linalg.inv(state.P[:, 2:, 2:]), v)
+    return (speed > params.max_speed) & (significance > params.moving_chi2)
+
+
 def moving_flags(state: TrackState, params: TrackerParams) -> np.ndarray:
     """(K,) bool: the speed is above moving_speed and significant; hysteresis to half."""
     if len(state) == 0:
@@ -292,7 +304,7 @@ def tracker_step(
         )
     confirmed = state.confirmed(params)
     limit = np.where(confirmed, params.max_misses, params.tentative_max_misses)
-    state = state.select(state.misses <= limit)
+    state = state.select((state.misses <= limit) & ~implausibly_fast(state, params))
     if len(state) > params.max_tracks:
         # Keep confirmed tracks first, then the most hit.
         order = np.lexsort((-state.hits, ~state.confirmed(params)))

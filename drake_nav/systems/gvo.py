@@ -6,8 +6,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_nav.algorithms.gvo import gvo_decide
-from drake_nav.messages import Tracks
+from drake_nav.algorithms.gvo import derived_thresholds, gvo_decide
+from drake_nav.messages import StaticMap, Tracks
 from drake_nav.params import GVOParams, PlatformParams
 
 __all__ = ["GVO_OFFSET", "GVODiagnostics", "GVOSelector"]
@@ -57,11 +57,18 @@ class GVOSelector(LeafSystem):
         - robot_velocity
         - static_points
         - tracks
+        - static_map (optional)
         output_ports:
         - command
         - diagnostics
 
     ``command`` ``[v (m/s), w (rad/s)]``; ``diagnostics``: :class:`GVODiagnostics`.
+
+    ``static_map`` (optional, the clusterer's): its occupied cells within ``dis_sta`` of the
+    robot join this scan's static points, so that obstacles in the lidar's blind sector
+    behind the robot (seen earlier, mapped) still reject the arcs that sweep into them. The
+    paper's GVO uses the scan alone; the navigation diagram connects the map (a robot turning
+    hard at speed in scene4 hit a block it could no longer see).
 
     Args:
         params: GVOParams (thresholds in s and m; None derived from the platform).
@@ -88,6 +95,8 @@ class GVOSelector(LeafSystem):
         self.DeclareVectorInputPort("robot_velocity", 2)
         self.DeclareAbstractInputPort("static_points", AbstractValue.Make(np.zeros((0, 2))))
         self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
+        empty_map = StaticMap(np.zeros(2), 1.0, np.zeros((1, 1)), t=-1.0)
+        self._map_port = self.DeclareAbstractInputPort("static_map", AbstractValue.Make(empty_map))
         self._command = self.DeclareDiscreteState(2)
         self._diag = self.DeclareAbstractState(AbstractValue.Make(GVODiagnostics()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -100,6 +109,13 @@ class GVOSelector(LeafSystem):
         vel = self.GetInputPort("robot_velocity").Eval(context)
         points = self.GetInputPort("static_points").Eval(context)
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
+        if self._map_port.HasValue(context) and np.all(np.isfinite(pose)):
+            static_map: StaticMap = self._map_port.Eval(context)
+            if static_map.t >= 0:
+                cells = static_map.occupied_points()
+                reach = derived_thresholds(self._params, self._platform).dis_sta
+                near = np.sum((cells - np.asarray(pose[:2])) ** 2, axis=1) <= reach**2
+                points = np.vstack([np.asarray(points, float).reshape(-1, 2), cells[near]])
         use = tracks.confirmed
         d = gvo_decide(
             pose,
