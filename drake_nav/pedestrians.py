@@ -90,13 +90,40 @@ class Route:
 SWAY_FADE = 0.5
 
 
+def _behavior_waypoints(pts: np.ndarray, distance: float, spec: PedestrianSpec):
+    """The route of a `stop` or `reverse` behaviour: the waypoints up to ``distance`` along
+    the polyline, then (stop) a pause of behavior_duration and the rest of the route, or
+    (reverse) back along the walked part to the first waypoint."""
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if distance >= cum[-1]:
+        return pts, np.zeros(len(pts))  # it arrives before the behaviour's time
+    k = int(np.searchsorted(cum, distance, side="right") - 1)
+    p = pts[k] + (pts[k + 1] - pts[k]) * (distance - cum[k]) / seg[k]
+    walked = np.vstack([pts[: k + 1], p])
+    if np.linalg.norm(walked[-1] - walked[-2]) < 1e-9:
+        walked = walked[:-1]
+    if spec.behavior == "stop":
+        rest = pts[k + 1 :]
+        out = np.vstack([walked, rest])
+        pauses = np.zeros(len(out))
+        pauses[len(walked) - 1] = spec.behavior_duration
+        return out, pauses
+    back = walked[::-1][1:]
+    out = np.vstack([walked, back])
+    return out, np.zeros(len(out))
+
+
 def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
     """The route of pedestrian ``index``, its speed and start time jittered from ``seed``.
 
     speed = spec.speed + U(-speed_jitter, +speed_jitter);
     start_time = spec.start_time + U(0, start_time_jitter).
     The person stands at the first waypoint until start_time, walks the waypoints in order at
-    constant speed along the polyline, then stands at the last one. While walking the body
+    constant speed along the polyline, then stands at the last one. Behaviours: ``stop`` halts
+    ``behavior_time`` s after starting to walk, stands ``behavior_duration`` s (default: for
+    good) and walks on; ``reverse`` turns back at ``behavior_time`` and walks back to the
+    first waypoint. While walking the body
     sways sideways like a walking person's: ``sway * sin(2 pi sway_frequency t + phase)``
     across the direction of walking (phase drawn from the seed), faded out near waypoints.
     """
@@ -108,13 +135,21 @@ def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
     # Drop repeated waypoints: a zero-length segment would repeat a knot time.
     keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
     pts = pts[keep]
+    pauses = np.zeros(len(pts))  # s, standing time at each waypoint
+    if spec.behavior in ("stop", "reverse") and len(pts) >= 2:
+        pts, pauses = _behavior_waypoints(pts, speed * spec.behavior_time, spec)
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     walk_times = start + np.concatenate([[0.0], np.cumsum(seg / speed)])
+    walk_times += np.concatenate([[0.0], np.cumsum(pauses[:-1])])
     arrival = float(walk_times[-1])
     times = [0.0] if start > 0 else []
     points = [pts[0]] if start > 0 else []
-    times += list(walk_times)
-    points += list(pts)
+    for k, (tk, pk) in enumerate(zip(walk_times, pts, strict=True)):
+        times.append(tk)
+        points.append(pk)
+        if pauses[k] > 0 and k < len(pts) - 1:
+            times.append(tk + pauses[k])
+            points.append(pk)
     times.append(arrival + HOLD_AFTER_ARRIVAL)
     points.append(pts[-1])
     return Route(

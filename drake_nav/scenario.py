@@ -54,7 +54,7 @@ __all__ = [
 MAX_FILE_BYTES = 1_000_000
 
 #: Pedestrian behaviours known to this version (the `behavior` key).
-BEHAVIORS = ("scripted",)
+BEHAVIORS = ("scripted", "stop", "reverse")
 
 
 class ScenarioError(ConfigError):
@@ -127,10 +127,16 @@ class PedestrianSpec:
     sway: float = num(0.03, ge=0.0)  # m, amplitude of the lateral gait sway while walking
     sway_frequency: float = num(0.9, gt=0.0)  # Hz, of the sway (half the step frequency)
     behavior: str = "scripted"  # one of BEHAVIORS
+    # s after the person starts walking: `stop` halts there, `reverse` turns back there
+    behavior_time: float = num(2.0, gt=0.0)
+    # s, how long a `stop` stands before walking on (default: for good)
+    behavior_duration: float = num(1.0e4, gt=0.0)
 
     def _relations(self):
         if self.behavior not in BEHAVIORS:
             yield ("behavior", self.behavior, f"unknown behavior (known: {', '.join(BEHAVIORS)})")
+        if self.behavior in ("stop", "reverse") and len(self.waypoints) < 2:
+            yield ("waypoints", self.waypoints, f"behavior {self.behavior} needs a route of 2+")
         if self.speed_jitter >= self.speed:
             yield ("speed_jitter", self.speed_jitter, f"must be < speed = {self.speed:g}")
 

@@ -42,3 +42,49 @@ def test_jitter_is_seeded_and_bounded():
     assert starts.min() >= 1.0 and starts.max() <= 1.5
     # Different pedestrians of one seed draw differently.
     assert pedestrian_route(spec, 7, 1).speed != a.speed
+
+
+def _spec(**kw):
+    from drake_nav.scenario import PedestrianSpec
+
+    return PedestrianSpec(
+        waypoints=[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]], speed=1.0, start_time=1.0, sway=0.0, **kw
+    )
+
+
+def test_stop_behaviour_halts_stands_and_walks_on():
+    r = pedestrian_route(_spec(behavior="stop", behavior_time=2.0, behavior_duration=1.5), 0, 0)
+    np.testing.assert_allclose(r.position(3.0), [2.0, 0.0], atol=1e-9)  # 2 s of walking
+    np.testing.assert_allclose(r.position(4.4), [2.0, 0.0], atol=1e-9)  # standing
+    np.testing.assert_allclose(r.position(5.5), [3.0, 0.0], atol=1e-9)  # walking on
+    np.testing.assert_allclose(r.position(9.5), [4.0, 3.0], atol=1e-9)  # 7 m + 1 s + 1.5 s
+    forever = pedestrian_route(_spec(behavior="stop", behavior_time=5.0), 0, 0)
+    np.testing.assert_allclose(forever.position([6.0, 60.0]), [[4.0, 1.0], [4.0, 1.0]])
+
+
+def test_reverse_behaviour_walks_back_to_its_start():
+    r = pedestrian_route(_spec(behavior="reverse", behavior_time=5.0), 0, 0)
+    np.testing.assert_allclose(r.position(6.0), [4.0, 1.0], atol=1e-9)  # turned at 5 m
+    np.testing.assert_allclose(r.position(7.0), [4.0, 0.0], atol=1e-9)  # back round the corner
+    np.testing.assert_allclose(r.position(11.0), [0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(r.position(50.0), [0.0, 0.0], atol=1e-9)
+
+
+def test_behaviours_are_validated():
+    from drake_nav import scenario_from_string
+    from drake_nav.scenario import ScenarioError
+
+    base = "world: {bounds: [0, 0, 6, 6]}\nrobot: {start: [1, 1, 0], goal: [5, 5]}\n"
+    with pytest.raises(ScenarioError, match=r"behavior = 'dance': unknown behavior"):
+        scenario_from_string(
+            base + "pedestrians: [{waypoints: [[3, 3], [4, 4]], speed: 1, behavior: dance}]\n"
+        )
+    with pytest.raises(ScenarioError, match=r"behavior_time = -1.*"):
+        scenario_from_string(
+            base + "pedestrians: [{waypoints: [[3, 3], [4, 4]], speed: 1, "
+            "behavior: stop, behavior_time: -1}]\n"
+        )
+    with pytest.raises(ScenarioError, match="behavior reverse needs a route of 2"):
+        scenario_from_string(
+            base + "pedestrians: [{waypoints: [[3, 3]], speed: 1, behavior: reverse}]\n"
+        )
