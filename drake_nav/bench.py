@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_nav.resources import builtin_scenario_names
 from drake_nav.scenario import load_scenario
 from drake_nav.validation import ConfigError
 
@@ -46,6 +47,8 @@ __all__ = [
 #: Named sets of built-in scenarios (``drake-nav bench paper``).
 SUITES: dict[str, tuple[str, ...]] = {
     "paper": ("scene1", "scene2", "scene3", "scene4"),
+    # Faults and pedestrian behaviours (the robustness suite): every built-in stress_* scenario.
+    "stress": tuple(n for n in builtin_scenario_names() if n.startswith("stress_")),
 }
 
 #: Episode outcomes in results.csv; ``error`` is an episode whose simulation raised.

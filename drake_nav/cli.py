@@ -412,6 +412,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("drake-nav: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `drake-nav ... | head`: the reader went away
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_OK
     except Exception as e:
         if os.environ.get("DRAKE_NAV_DEBUG"):
             raise

@@ -99,12 +99,15 @@ class EpisodeResult:
     paths: list = dc.field(repr=False, default_factory=list)
     #: The scenario file the episode ran (copied to ``scenario.yaml`` by write_episode).
     scenario_source: str = ""
+    #: What degraded and recovered: (t s, component, message), in order (``events.log``).
+    events: list = dc.field(default_factory=list)
 
     def to_dict(self) -> dict:
         """JSON-able result (without the trajectory arrays)."""
         out = dc.asdict(self)
         for key in ("trajectory", "trajectory_columns", "track_rows", "paths"):
             out.pop(key)
+        out["events"] = [{"t": t, "component": c, "message": m} for t, c, m in self.events]
         return out
 
     def summary_line(self) -> str:
@@ -129,6 +132,50 @@ def _stats(values_s) -> dict:
         "max": float(v.max()),
         "calls": len(v),
     }
+
+
+class _EventLog:
+    """Watches the components that can degrade and records each change of their state:
+    the lidar going silent (and back), the planner failing (and recovering), the GVO
+    stopping or refusing its input (and resuming)."""
+
+    MAX_EVENTS = 500
+
+    def __init__(self, nav, root, period: float):
+        self.nav, self.root, self.period = nav, root, period
+        self.events: list = []
+        self._last: dict = {}
+
+    def _note(self, t: float, component: str, key, message: str) -> None:
+        if self._last.get(component) == key:
+            return
+        self._last[component] = key
+        if len(self.events) < self.MAX_EVENTS:
+            self.events.append((round(float(t), 4), component, message))
+
+    def _eval(self, system, port: str):
+        return system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(self.root))
+
+    def check(self, t: float) -> None:
+        nav = self.nav
+        scan = self._eval(nav.lidar, "scan")
+        if t - scan.t > 1.5 * self.period:
+            self._note(t, "lidar", "silent", f"no scan since t = {scan.t:.2f} s")
+        elif self._last.get("lidar") == "silent":
+            self._note(t, "lidar", "ok", "scans resumed")
+        if nav.planner is not None:
+            path = self._eval(nav.planner, "path")
+            if path.status not in ("ok", "none"):
+                self._note(t, "planner", path.status, f"{path.status}: {path.reason}")
+            elif path.status == "ok" and self._last.get("planner") not in (None, "ok"):
+                self._note(t, "planner", "ok", "planned a path again")
+        if nav.gvo is not None:
+            diag = self._eval(nav.gvo, "diagnostics")
+            if diag.mode in ("stop", "invalid"):
+                kind = (diag.mode, " ".join(diag.reason.split()[:2]))
+                self._note(t, "gvo", kind, f"{diag.mode}: {diag.reason}")
+            elif diag.mode in ("follow", "avoid") and self._last.get("gvo") not in (None, "go"):
+                self._note(t, "gvo", "go", f"moving again ({diag.mode})")
 
 
 def run_episode(
@@ -169,6 +216,7 @@ def run_episode(
         mon_ctx = nav.monitor.GetMyContextFromRoot(root)
         pl_ctx = nav.planner.GetMyContextFromRoot(root) if nav.planner is not None else None
         track_rows, last_t, paths, last_path = [], -1.0, [], None
+        log = _EventLog(nav, root, period)
         start = time.perf_counter()
         k = 0
         while True:
@@ -195,6 +243,7 @@ def run_episode(
                     last_path = key
                     if path.status == "ok":
                         paths.append((path.t, path.x.copy(), path.y.copy()))
+            log.check(t_next)
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
                 break  # the EpisodeMonitor decided the outcome
@@ -248,6 +297,7 @@ def run_episode(
         track_rows=track_rows,
         paths=paths,
         scenario_source=scenario.source,
+        events=log.events,
     )
 
 
@@ -267,8 +317,9 @@ def _csv_text(header: list, rows) -> str:
 
 
 def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
-    """Write ``result.json``, ``trajectory.csv``, ``tracks.csv``, ``paths.csv`` and a copy of
-    the scenario file, ``scenario.yaml`` (each atomically: written to a temporary file, then
+    """Write ``result.json``, ``trajectory.csv``, ``tracks.csv``, ``paths.csv``, ``events.log``
+    (one line per event: time, component, what happened) and a copy of the scenario file,
+    ``scenario.yaml`` (each atomically: written to a temporary file, then
     renamed) to out_dir."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -287,7 +338,9 @@ def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
         for x, y in zip(xs, ys, strict=True)
     )
     _atomic_write(out / "paths.csv", _csv_text(["plan", "t", "x", "y"], path_rows))
-    names = ["result.json", "trajectory.csv", "tracks.csv", "paths.csv"]
+    lines = "".join(f"{t:9.3f}  {c:8s} {m}\n" for t, c, m in result.events)
+    _atomic_write(out / "events.log", lines)
+    names = ["result.json", "trajectory.csv", "tracks.csv", "paths.csv", "events.log"]
     source = Path(result.scenario_source) if result.scenario_source else None
     if source is not None and source.is_file():
         _atomic_write(out / "scenario.yaml", source.read_text(encoding="utf-8"))

@@ -19,7 +19,13 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    TrajectorySource,
+    VectorLogSink,
+)
+from pydrake.trajectories import PiecewisePolynomial
 
 from drake_nav.scenario import Scenario
 from drake_nav.stack import add_perception
@@ -104,7 +110,21 @@ def build_navigation_diagram(
     )
     lidar = add_lidar(b, world, seed=seed)
     clusterer, tracker = add_perception(b, world, lidar, odometry)
-    goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
+    changes = scenario.faults.goal_changes
+    if changes:  # the goal moves during the run: a zero-order hold over the change times
+        times = [0.0] + [c.time for c in changes]
+        goals = np.array([scenario.robot.goal] + [c.goal for c in changes], float).T
+        if times[1] <= 0.0:
+            times, goals = times[1:], goals[:, 1:]
+        if len(times) == 1:
+            goal = b.AddNamedSystem("goal", ConstantVectorSource(goals[:, 0]))
+        else:
+            hold = PiecewisePolynomial.ZeroOrderHold(
+                [*times, times[-1] + 1e6], np.column_stack([goals, goals[:, -1:]])
+            )
+            goal = b.AddNamedSystem("goal", TrajectorySource(hold))
+    else:
+        goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
     planner = follower = reference = dwa = None
     if method == "dwa":
         dwa = b.AddNamedSystem(

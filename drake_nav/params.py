@@ -219,6 +219,7 @@ class GVOParams(_Validated):
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)
+    stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this (no scans): stop
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:
@@ -237,6 +238,7 @@ class DWAParams(_Validated):
     n_v: int = num(11, ge=2)  # samples of v in the window
     n_w: int = num(21, ge=2)  # samples of w in the window
     clearance_cap: float = num(2.0, gt=0.0)  # m, clearance beyond this scores the same
+    stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this (no scans): stop
 
 
 @dc.dataclass

@@ -6,8 +6,10 @@ Pure numpy (no pydrake): the world builder turns the knots into a Drake trajecto
 import dataclasses as dc
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
-from drake_nav.scenario import PedestrianSpec
+from drake_nav.scenario import PedestrianSpec, Scenario, static_distance
 from drake_nav.seeding import rng_for
 
 __all__ = ["Route", "pedestrian_route"]
@@ -114,7 +116,89 @@ def _behavior_waypoints(pts: np.ndarray, distance: float, spec: PedestrianSpec):
     return out, np.zeros(len(out))
 
 
-def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
+#: Grid (m) on which `random` people plan their walks.
+RANDOM_GRID = 0.25
+
+
+def _clear_segment(scenario: Scenario, a: np.ndarray, b: np.ndarray, clearance: float) -> bool:
+    n = max(int(np.ceil(np.linalg.norm(b - a) / 0.05)), 1)
+    pts = a + (b - a) * np.linspace(0.0, 1.0, n + 1)[:, None]
+    return bool(np.all(static_distance(scenario, pts) > clearance))
+
+
+def random_waypoints(spec: PedestrianSpec, scenario: Scenario, rng: np.random.Generator):
+    """A `random` person's route: a start drawn in free space (>= 1.5 m from the robot's
+    start), then legs to goals drawn in free space (>= 3 m away when possible, never within
+    0.8 m of the robot's goal), each walked along the shortest 8-connected path on a
+    RANDOM_GRID grid of cells clear of the static obstacles by the person's radius + 0.15 m
+    (scipy's Dijkstra), shortcut where the straight line stays clear; legs until the walk
+    outlasts the scenario's time limit.
+
+    Raises:
+        ValueError: no free cell to start in.
+    """
+    x0, y0, x1, y1 = scenario.world.bounds
+    xs = np.arange(x0 + RANDOM_GRID / 2, x1, RANDOM_GRID)
+    ys = np.arange(y0 + RANDOM_GRID / 2, y1, RANDOM_GRID)
+    gx, gy = np.meshgrid(xs, ys)
+    centres = np.column_stack([gx.ravel(), gy.ravel()])
+    margin = spec.radius + 0.15
+    free = static_distance(scenario, centres) > margin
+    if scenario.world.walls is False:
+        inside = (centres[:, 0] > x0 + margin) & (centres[:, 0] < x1 - margin)
+        free &= inside & (centres[:, 1] > y0 + margin) & (centres[:, 1] < y1 - margin)
+    start_ok = free & (np.linalg.norm(centres - scenario.robot.start[:2], axis=1) >= 1.5)
+    goal_ok = free & (np.linalg.norm(centres - scenario.robot.goal, axis=1) >= 0.8)
+    if not start_ok.any():
+        raise ValueError("behavior random: no free space to start in")
+    # 8-connected graph over the free cells.
+    ny, nx = gx.shape
+    idx = np.arange(nx * ny).reshape(ny, nx)
+    rows, cols, w = [], [], []
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        src = idx[0 : ny - di, max(0, -dj) : nx - max(0, dj)].ravel()
+        dst = idx[di:ny, max(0, dj) : nx - max(0, -dj)].ravel()
+        ok = free[src] & free[dst]
+        rows.append(src[ok])
+        cols.append(dst[ok])
+        w.append(np.full(ok.sum(), RANDOM_GRID * np.hypot(di, dj)))
+    graph = coo_matrix(
+        (np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(nx * ny,) * 2
+    ).tocsr()
+    here = int(rng.choice(np.flatnonzero(start_ok)))
+    points = [centres[here]]
+    walked, horizon = 0.0, spec.speed * scenario.time_limit
+    for _ in range(20):
+        dist, pred = dijkstra(graph, directed=False, indices=here, return_predecessors=True)
+        reach = goal_ok & np.isfinite(dist) & (np.arange(len(dist)) != here)
+        far = reach & (dist >= 3.0)
+        pool = np.flatnonzero(far if far.any() else reach)
+        if len(pool) == 0:
+            break
+        goal = int(rng.choice(pool))
+        cells = [goal]
+        while cells[-1] != here:
+            cells.append(int(pred[cells[-1]]))
+        path = centres[cells[::-1]]
+        # Shortcut: from each kept point, the farthest later one in clear line of sight.
+        i, kept = 0, []
+        while i < len(path) - 1:
+            j = len(path) - 1
+            while j > i + 1 and not _clear_segment(scenario, path[i], path[j], spec.radius + 0.05):
+                j -= 1
+            kept.append(path[j])
+            i = j
+        points.extend(kept)
+        walked += float(dist[goal])
+        here = goal
+        if walked >= horizon:
+            break
+    return np.array(points)
+
+
+def pedestrian_route(
+    spec: PedestrianSpec, seed: int, index: int, scenario: Scenario | None = None
+) -> Route:
     """The route of pedestrian ``index``, its speed and start time jittered from ``seed``.
 
     speed = spec.speed + U(-speed_jitter, +speed_jitter);
@@ -123,15 +207,21 @@ def pedestrian_route(spec: PedestrianSpec, seed: int, index: int) -> Route:
     constant speed along the polyline, then stands at the last one. Behaviours: ``stop`` halts
     ``behavior_time`` s after starting to walk, stands ``behavior_duration`` s (default: for
     good) and walks on; ``reverse`` turns back at ``behavior_time`` and walks back to the
-    first waypoint. While walking the body
-    sways sideways like a walking person's: ``sway * sin(2 pi sway_frequency t + phase)``
-    across the direction of walking (phase drawn from the seed), faded out near waypoints.
+    first waypoint; ``random`` walks :func:`random_waypoints` (needs ``scenario``). While
+    walking the body sways sideways like a walking person's:
+    ``sway * sin(2 pi sway_frequency t + phase)`` across the direction of walking (phase drawn
+    from the seed), faded out near waypoints.
     """
     rng = rng_for(seed, "pedestrian", index)
     speed = spec.speed + rng.uniform(-spec.speed_jitter, spec.speed_jitter)
     start = spec.start_time + rng.uniform(0.0, spec.start_time_jitter)
     phase = rng.uniform(0.0, 2 * np.pi)
-    pts = np.asarray(spec.waypoints, float).reshape(-1, 2)
+    if spec.behavior == "random":
+        if scenario is None:
+            raise ValueError("behavior random needs the scenario (its static geometry)")
+        pts = random_waypoints(spec, scenario, rng_for(seed, "pedestrian_walk", index))
+    else:
+        pts = np.asarray(spec.waypoints, float).reshape(-1, 2)
     # Drop repeated waypoints: a zero-length segment would repeat a knot time.
     keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
     pts = pts[keep]

@@ -143,7 +143,9 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
     if r.smooth is not None:
         ax.plot(r.smooth["x"], r.smooth["y"], color="tab:red", lw=2, label="spline")
     for i, ped in enumerate(scenario.pedestrians):
-        wp = np.asarray(ped.waypoints, float)
+        wp = np.asarray(ped.waypoints, float).reshape(-1, 2)
+        if len(wp) == 0:  # behavior random: its walk is drawn per seed
+            continue
         ax.plot(
             wp[:, 0],
             wp[:, 1],

@@ -25,6 +25,7 @@ Example (every key but ``world.bounds``, ``robot.start``, ``robot.goal`` and a p
 """
 
 import dataclasses as dc
+import itertools
 import math
 from pathlib import Path
 
@@ -54,7 +55,7 @@ __all__ = [
 MAX_FILE_BYTES = 1_000_000
 
 #: Pedestrian behaviours known to this version (the `behavior` key).
-BEHAVIORS = ("scripted", "stop", "reverse")
+BEHAVIORS = ("scripted", "stop", "reverse", "random")
 
 
 class ScenarioError(ConfigError):
@@ -115,10 +116,13 @@ class PedestrianSpec:
     Speed and start time are jittered per seed: speed + U(-speed_jitter, +speed_jitter) and
     start_time + U(0, start_time_jitter). While walking the body sways sideways like a
     walking person's (``sway`` m at ``sway_frequency`` Hz, phase from the seed; 0 turns it
-    off).
+    off). ``behavior``: ``scripted`` (the waypoints), ``stop`` / ``reverse`` (halt, or turn
+    back, ``behavior_time`` s into the walk), ``random`` (start and goals drawn in free space
+    from the seed, walked along grid paths around the static obstacles; no waypoints needed).
     """
 
-    waypoints: list[list[float]] = seq(list, min_length=1, item_length=2, required=True)  # m
+    # m, the route (optional only with behavior: random, which draws its own)
+    waypoints: list[list[float]] = seq(list, item_length=2)
     speed: float = num(1.0, gt=0.0, required=True)  # m/s, walking speed
     start_time: float = num(0.0, ge=0.0)  # s, when the person starts walking
     radius: float = num(0.3, gt=0.0)  # m, the person's cylinder radius
@@ -135,6 +139,8 @@ class PedestrianSpec:
     def _relations(self):
         if self.behavior not in BEHAVIORS:
             yield ("behavior", self.behavior, f"unknown behavior (known: {', '.join(BEHAVIORS)})")
+        if self.behavior != "random" and len(self.waypoints) < 1:
+            yield ("waypoints", self.waypoints, "must have at least 1 point (or behavior: random)")
         if self.behavior in ("stop", "reverse") and len(self.waypoints) < 2:
             yield ("waypoints", self.waypoints, f"behavior {self.behavior} needs a route of 2+")
         if self.speed_jitter >= self.speed:
@@ -142,8 +148,75 @@ class PedestrianSpec:
 
 
 @dc.dataclass
+class LidarFaultsSpec:
+    """Lidar faults (every draw seeded per scan from the episode seed)."""
+
+    drop_windows: list[list[float]] = seq(list, item_length=2, ge=0.0)  # s, [from, to): no scan
+    invalid_fraction: float = num(0.0, ge=0.0, le=1.0)  # share of beams reading NaN, inf or 0
+    range_noise_std: float | None = num(None, ge=0.0, le=0.5)  # m, replaces params.lidar's
+    blocked_sector_deg: list[float] = seq(list)  # [from, to] deg, sensor frame: no returns there
+
+    def _relations(self):
+        for i, (a, b) in enumerate(w for w in self.drop_windows if len(w) == 2):
+            if b <= a:
+                yield (f"drop_windows[{i}]", [a, b], "must be [from, to] with to > from")
+        if len(self.blocked_sector_deg) not in (0, 2):
+            yield ("blocked_sector_deg", self.blocked_sector_deg, "must be [from, to] (deg)")
+        elif self.blocked_sector_deg:
+            a, b = self.blocked_sector_deg
+            if not (-180.0 <= a < b <= 180.0):
+                yield (
+                    "blocked_sector_deg",
+                    self.blocked_sector_deg,
+                    "need -180 <= from < to <= 180",
+                )
+
+
+@dc.dataclass
+class PoseFaultsSpec:
+    """Faults of the pose estimate (``robot_pose``); each set key replaces params.odometry's.
+    Ground truth stays the judge."""
+
+    position_noise_std: float | None = num(None, ge=0.0)  # m, white noise on x, y
+    yaw_noise_std: float | None = num(None, ge=0.0)  # rad, white noise on yaw
+    position_drift: float | None = num(None, ge=0.0)  # m per m travelled (random walk)
+    yaw_drift: float | None = num(None, ge=0.0)  # rad per rad turned (random walk)
+
+
+@dc.dataclass
+class GoalChangeSpec:
+    """The goal moves to ``goal`` at ``time``."""
+
+    time: float = num(0.0, ge=0.0, required=True)  # s
+    goal: list[float] = seq(list, length=2, required=True)  # m
+
+
+@dc.dataclass
+class AppearingBoxSpec:
+    """A box that appears at ``time`` (e.g. a corridor blocked after the first plan). The
+    lidar sees it and the EpisodeMonitor judges collisions with it from then on; it is not
+    drawn in Meshcat and has no contact in the plant."""
+
+    time: float = num(0.0, ge=0.0, required=True)  # s
+    center: list[float] = seq(lambda: [0.0, 0.0], length=2, required=True)  # m
+    size: list[float] = seq(lambda: [1.0, 1.0], length=2, gt=0.0)  # m
+    yaw: float = num(0.0)  # rad
+    height: float = num(1.0, gt=0.0)  # m
+
+
+@dc.dataclass
 class FaultsSpec:
-    """Sensor and pose faults. None are defined yet: any key here is an error."""
+    """Sensor, pose and world faults (all off by default)."""
+
+    lidar: LidarFaultsSpec = dc.field(default_factory=LidarFaultsSpec)
+    pose: PoseFaultsSpec = dc.field(default_factory=PoseFaultsSpec)
+    goal_changes: list[GoalChangeSpec] = dc.field(default_factory=list)
+    appearing_boxes: list[AppearingBoxSpec] = dc.field(default_factory=list)
+
+    def _relations(self):
+        times = [g.time for g in self.goal_changes]
+        if any(b <= a for a, b in itertools.pairwise(times)):
+            yield ("goal_changes", times, "times must increase")
 
 
 @dc.dataclass
@@ -164,6 +237,14 @@ class Scenario:
         """Straight-line distance from start to goal (m)."""
         (x0, y0, _), (x1, y1) = self.robot.start, self.robot.goal
         return math.hypot(x1 - x0, y1 - y0)
+
+    def goal_at(self, t: float) -> list[float]:
+        """The goal in force at time t (s): robot.goal, then each of faults.goal_changes."""
+        goal = self.robot.goal
+        for change in self.faults.goal_changes:
+            if change.time <= t:
+                goal = change.goal
+        return goal
 
 
 def _obstacle_distance(scenario: Scenario, x: float, y: float) -> list[tuple[str, float]]:
@@ -186,12 +267,12 @@ def _obstacle_distance(scenario: Scenario, x: float, y: float) -> list[tuple[str
     return out
 
 
-def static_distance(scenario: Scenario, points: np.ndarray) -> np.ndarray:
+def static_distance(scenario: Scenario, points: np.ndarray, t: float | None = None) -> np.ndarray:
     """(N,) signed distance (m) from world points (N, 2) to the nearest static obstacle.
 
     Negative inside an obstacle (or, with walls, outside the bounds). Boxes and cylinders are
-    treated as their 2D footprints. Evaluation only: navigation never reads the scenario's
-    geometry.
+    treated as their 2D footprints. With a time ``t``, the fault boxes that have appeared by
+    then count too. Evaluation only: navigation never reads the scenario's geometry.
     """
     p = np.atleast_2d(np.asarray(points, float))
     best = np.full(len(p), np.inf)
@@ -202,7 +283,10 @@ def static_distance(scenario: Scenario, points: np.ndarray) -> np.ndarray:
             best,
             np.min(np.column_stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 1] - y0, y1 - p[:, 1]]), 1),
         )
-    for b in w.boxes:
+    boxes = list(w.boxes)
+    if t is not None:
+        boxes += [b for b in scenario.faults.appearing_boxes if b.time <= t]
+    for b in boxes:
         c, s_ = math.cos(b.yaw), math.sin(b.yaw)
         d = p - np.array(b.center)
         lx, ly = c * d[:, 0] + s_ * d[:, 1], -s_ * d[:, 0] + c * d[:, 1]
@@ -222,7 +306,11 @@ def _semantic_checks(s: Scenario):
     def inside(p):
         return x0 <= p[0] <= x1 and y0 <= p[1] <= y1
 
-    for key, point in (("robot.start", s.robot.start), ("robot.goal", s.robot.goal)):
+    points = [("robot.start", s.robot.start), ("robot.goal", s.robot.goal)]
+    points += [
+        (f"faults.goal_changes[{i}].goal", g.goal) for i, g in enumerate(s.faults.goal_changes)
+    ]
+    for key, point in points:
         if not inside(point):
             yield (key, point, f"outside world.bounds {s.world.bounds}")
             continue
@@ -275,7 +363,18 @@ def _load_text(text: str, source: str, name_default: str) -> Scenario:
         raise ScenarioError(source, e.field, e.value, e.reason) from None
     for field, value, reason in _semantic_checks(scenario):
         raise ScenarioError(source, field, value, reason)
+    _apply_faults(scenario)
     return scenario
+
+
+def _apply_faults(s: Scenario) -> None:
+    """Fault keys that replace parameters: the lidar's noise and the odometry's."""
+    noise = s.faults.lidar.range_noise_std
+    if noise is not None:
+        s.params.lidar = dc.replace(s.params.lidar, noise_std=noise)
+    pose = {k: v for k, v in dc.asdict(s.faults.pose).items() if v is not None}
+    if pose:
+        s.params.odometry = dc.replace(s.params.odometry, **pose)
 
 
 def scenario_from_string(text: str, name: str = "scenario") -> Scenario:

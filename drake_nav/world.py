@@ -281,7 +281,7 @@ def build_world(
         shape = Cylinder(c.radius, c.height)
         static_ids.append(_add_static(plant, f"cylinder_{i}", shape, X, _STATIC_RGBA))
 
-    routes = [pedestrian_route(p, seed, i) for i, p in enumerate(scenario.pedestrians)]
+    routes = [pedestrian_route(p, seed, i, scenario) for i, p in enumerate(scenario.pedestrians)]
     pedestrians, ped_ids = [], []
     for i, (spec, route) in enumerate(zip(scenario.pedestrians, routes, strict=True)):
         instance, gid = _add_pedestrian(plant, i, spec.radius, route.points[0])
@@ -371,6 +371,8 @@ def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2
             targets,
             world.scenario.params.lidar,
             seed,
+            faults=world.scenario.faults.lidar,
+            appearing_boxes=world.scenario.faults.appearing_boxes,
         ),
     )
     builder.Connect(

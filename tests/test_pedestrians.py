@@ -88,3 +88,40 @@ def test_behaviours_are_validated():
         scenario_from_string(
             base + "pedestrians: [{waypoints: [[3, 3]], speed: 1, behavior: reverse}]\n"
         )
+
+
+RANDOM_ROOM = """
+time_limit: 30
+world:
+  bounds: [0, 0, 10, 8]
+  boxes: [{center: [5, 4], size: [1.0, 6.0]}]
+robot: {start: [1, 4, 0], goal: [9, 4]}
+pedestrians:
+  - {behavior: random, speed: 1.2}
+  - {behavior: random, speed: 0.8}
+"""
+
+
+def test_random_walkers_keep_clear_of_obstacles_and_are_seeded():
+    from drake_nav import scenario_from_string
+    from drake_nav.scenario import static_distance
+
+    s = scenario_from_string(RANDOM_ROOM)
+    routes = [pedestrian_route(p, 3, i, s) for i, p in enumerate(s.pedestrians)]
+    again = [pedestrian_route(p, 3, i, s) for i, p in enumerate(s.pedestrians)]
+    other = pedestrian_route(s.pedestrians[0], 4, 0, s)
+    for r, r2 in zip(routes, again, strict=True):
+        np.testing.assert_array_equal(r.points, r2.points)  # same seed, same walk
+    assert not np.array_equal(routes[0].points, other.points)
+    assert not np.array_equal(routes[0].points, routes[1].points)
+    for r, spec in zip(routes, s.pedestrians, strict=True):
+        t = np.arange(0.0, 30.0, 0.02)
+        xy = r.path_position(t)
+        assert np.min(static_distance(s, xy)) > spec.radius  # never through the wall or box
+        assert np.linalg.norm(xy[0] - [1, 4]) >= 1.5  # not on the robot at the start
+        assert r.arrival_time >= 30.0 or len(r.points) > 3  # walks on for the episode
+        speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / 0.02
+        assert np.max(speed) <= spec.speed * 1.001
+    # Both sides of the dividing box get visited by someone over the walks.
+    xs = np.concatenate([r.points[:, 0] for r in routes])
+    assert xs.min() < 4.0 and xs.max() > 6.0

@@ -60,6 +60,9 @@ class DWAPlanner(LeafSystem):
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
+        if context.get_time() - tracks.t > self._params.stale_after:  # no scans: stop
+            discrete_state.set_value(np.zeros(2))
+            return
         use = tracks.confirmed
         d = dwa_decide(
             self.GetInputPort("robot_pose").Eval(context),

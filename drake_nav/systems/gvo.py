@@ -46,7 +46,8 @@ class GVOSelector(LeafSystem):
     follower's ``reference_action`` through when nothing is near (``follow``); otherwise picks
     the accepted action nearest it, or the one that stays free longest, or stops
     (see :mod:`drake_nav.algorithms.gvo`). Uses the confirmed tracks. A non-finite input stops
-    the robot (mode ``invalid``, reason in the diagnostics).
+    the robot (mode ``invalid``, reason in the diagnostics); so do tracks older than
+    ``stale_after`` (no scans: mode ``stop``, reason ``perception stale``).
 
     .. pydrake_system::
 
@@ -109,6 +110,15 @@ class GVOSelector(LeafSystem):
         vel = self.GetInputPort("robot_velocity").Eval(context)
         points = self.GetInputPort("static_points").Eval(context)
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
+        age = context.get_time() - tracks.t
+        if age > self._params.stale_after:  # no scans: perception is blind, so stop
+            state.get_mutable_discrete_state(self._command).SetFromVector(np.zeros(2))
+            state.get_mutable_abstract_state(int(self._diag)).set_value(
+                GVODiagnostics(
+                    "stop", f"perception stale: tracks {age:.2f} s old", t=context.get_time()
+                )
+            )
+            return
         if self._map_port.HasValue(context) and np.all(np.isfinite(pose)):
             static_map: StaticMap = self._map_port.Eval(context)
             if static_map.t >= 0:

@@ -4,7 +4,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Cylinder, FrameId, GeometryId, QueryObject, SceneGraphInspector
 from pydrake.geometry import Sphere as DrakeSphere
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import Context, LeafSystem, State
 
 from drake_nav.algorithms.raycast import ShapeSet, cast_rays
@@ -30,6 +30,12 @@ class Lidar2D(LeafSystem):
     alike). Ranges get seeded Gaussian noise (``noise_std``, from ``rng_for(seed, "lidar",
     tick)``); returns outside ``[range_min, range_max]`` read as ``inf``.
 
+    Faults (the scenario's ``faults.lidar``; draws from ``rng_for(seed, "lidar_faults",
+    tick)``): no scan at all inside a drop window (the last scan stays on the port, stale);
+    ``invalid_fraction`` of the beams read NaN, inf or 0 (a third each); the beams inside
+    ``blocked_sector_deg`` return nothing. Fault boxes (``faults.appearing_boxes``) are cast
+    against from their time on.
+
     The scan and its truth are abstract state, updated by the periodic event; the outputs are
     that state (no computation on evaluation).
 
@@ -54,6 +60,9 @@ class Lidar2D(LeafSystem):
             beams may hit (not the robot's own, not the floor).
         params: field of view (deg), beams, range limits (m), rate (Hz), noise (m).
         seed: episode seed (>= 0).
+        faults: a ``LidarFaultsSpec`` (drop windows s, invalid fraction, blocked sector deg),
+            or None.
+        appearing_boxes: ``AppearingBoxSpec`` list (time s, centre, size, yaw, height m).
     """
 
     def __init__(
@@ -64,11 +73,24 @@ class Lidar2D(LeafSystem):
         targets: dict[GeometryId, int],
         params: LidarParams,
         seed: int = 0,
+        faults=None,
+        appearing_boxes=(),
     ):
         super().__init__()
         if seed < 0:
             raise ValueError(f"seed = {seed!r}: must be >= 0")
         self._params = params
+        self._faults = faults
+        self._appearing = [
+            (
+                float(b.time),
+                RigidTransform(
+                    RotationMatrix.MakeZRotation(b.yaw), [b.center[0], b.center[1], b.height / 2]
+                ),
+                np.array([b.size[0], b.size[1], b.height]) / 2,
+            )
+            for b in appearing_boxes
+        ]
         self._seed = int(seed)
         self._frame = sensor_frame
         self._X_FS = X_FS
@@ -132,8 +154,11 @@ class Lidar2D(LeafSystem):
             p[i] = X.translation()
         return R, p
 
-    def cast(self, query: QueryObject) -> tuple[np.ndarray, np.ndarray, RigidTransform]:
-        """Noise-free ranges (M,), labels (M,) and the scan frame's world pose."""
+    def cast(
+        self, query: QueryObject, t: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray, RigidTransform]:
+        """Noise-free ranges (M,), labels (M,) and the scan frame's world pose (with the fault
+        boxes that have appeared by time t, if given)."""
         X_WS = query.GetPoseInWorld(self._frame) @ self._X_FS
         o = X_WS.translation()
         d = self._dirs_S @ X_WS.rotation().matrix().T
@@ -141,13 +166,32 @@ class Lidar2D(LeafSystem):
         cyl_pose = self._poses(query, self._cyl_ids)
         sph_p = self._poses(query, self._sph_ids)[1]
         ranges, labels = cast_rays(o, d, self._shapes, box_pose, cyl_pose, sph_p)
+        active = [b for b in self._appearing if t is not None and b[0] <= t]
+        if active:
+            extra = ShapeSet(
+                box_half=np.array([b[2] for b in active]),
+                box_labels=np.zeros(len(active), np.int64),
+            )
+            R = np.array([b[1].rotation().matrix() for b in active])
+            p = np.array([b[1].translation() for b in active])
+            z = (np.zeros((0, 3, 3)), np.zeros((0, 3)))
+            r2, l2 = cast_rays(o, d, extra, (R, p), z, np.zeros((0, 3)))
+            nearer = r2 < ranges
+            ranges = np.where(nearer, r2, ranges)
+            labels = np.where(nearer, l2, labels)
         return ranges, labels, X_WS
+
+    def _dropped(self, t: float) -> bool:
+        f = self._faults
+        return f is not None and any(a <= t < b for a, b in f.drop_windows)
 
     def _update(self, context: Context, state: State) -> None:
         p = self._params
         t = context.get_time()
+        if self._dropped(t):
+            return  # no scan: the last one stays on the port
         query = self.get_input_port(0).Eval(context)
-        true_ranges, labels, X_WS = self.cast(query)
+        true_ranges, labels, X_WS = self.cast(query, t)
         tick = round(t * p.rate_hz)
         noisy = true_ranges
         if p.noise_std > 0:
@@ -160,6 +204,19 @@ class Lidar2D(LeafSystem):
         d = self._dirs_S @ X_WS.rotation().matrix().T
         hit_range = np.where(valid, true_ranges, 0.0)
         p_W = np.where(valid[:, None], o[None, :2] + hit_range[:, None] * d[:, :2], np.nan)
+        f = self._faults
+        if f is not None and f.blocked_sector_deg:
+            a, b = np.deg2rad(f.blocked_sector_deg)
+            blocked = (self._angles >= a) & (self._angles <= b)
+            ranges = np.where(blocked, np.inf, ranges)
+            labels = np.where(blocked, -1, labels)
+            p_W = np.where(blocked[:, None], np.nan, p_W)
+        if f is not None and f.invalid_fraction > 0:
+            rng = rng_for(self._seed, "lidar_faults", tick)
+            bad = rng.uniform(size=len(ranges)) < f.invalid_fraction
+            kind = rng.integers(0, 3, size=len(ranges))
+            junk = np.choose(kind, [np.nan, np.inf, 0.0])
+            ranges = np.where(bad, junk, ranges)
         state.get_mutable_abstract_state(int(self._scan_index)).set_value(
             LidarScan(ranges, self._angles, t)
         )

@@ -41,8 +41,10 @@ class EpisodeMonitor(LeafSystem):
     cylinders), so filtered contacts do not hide anything. Outcome: ``success`` when the robot
     centre is within ``goal_tolerance`` of the goal before ``time_limit`` without a collision,
     ``collision`` when the robot's footprint (radius ``robot_radius``) touches a static obstacle
-    or a person, ``timeout`` at ``time_limit``; once decided it is frozen and the update returns
-    ``EventStatus.ReachedTermination``, which ends ``Simulator.AdvanceTo`` there.
+    or a person, ``timeout`` at ``time_limit``; the goal is the one in force (the scenario's
+    ``faults.goal_changes``) and fault boxes count from their time. Once decided the outcome
+    is frozen and the update returns ``EventStatus.ReachedTermination``, which ends
+    ``Simulator.AdvanceTo`` there.
 
     .. pydrake_system::
 
@@ -66,7 +68,6 @@ class EpisodeMonitor(LeafSystem):
         self._period = period
         self._radius = scenario.params.platform.robot_radius
         self._ped_radii = np.array([p.radius for p in scenario.pedestrians], float)
-        self._goal = np.array(scenario.robot.goal, float)
         self.DeclareVectorInputPort("robot_state", 5)
         self.DeclareVectorInputPort("pedestrian_states", 4 * len(scenario.pedestrians))
         x0 = np.zeros(_SIZE)
@@ -85,7 +86,7 @@ class EpisodeMonitor(LeafSystem):
         robot = self.GetInputPort("robot_state").Eval(context)
         peds = np.asarray(self.GetInputPort("pedestrian_states").Eval(context)).reshape(-1, 4)
         p = robot[:2]
-        static = float(static_distance(self._scenario, p[None])[0]) - self._radius
+        static = float(static_distance(self._scenario, p[None], t)[0]) - self._radius
         x[_MIN_STATIC] = min(x[_MIN_STATIC], static)
         gap = np.inf
         if len(peds):
@@ -105,7 +106,7 @@ class EpisodeMonitor(LeafSystem):
         if static <= 0.0 or gap <= 0.0:
             x[_OUT], x[_T_OUT] = OUTCOMES.index("collision"), t
             x[_IMPACT] = abs(robot[3])
-        elif np.linalg.norm(p - self._goal) <= self._scenario.robot.goal_tolerance:
+        elif np.linalg.norm(p - self._scenario.goal_at(t)) <= self._scenario.robot.goal_tolerance:
             x[_OUT], x[_T_OUT], x[_T_GOAL] = OUTCOMES.index("success"), t, t
         elif t >= self._scenario.time_limit:
             x[_OUT], x[_T_OUT] = OUTCOMES.index("timeout"), t
