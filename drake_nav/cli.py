@@ -90,11 +90,14 @@ def _finite(name: str, value: float, *, positive: bool = False, nonneg: bool = F
     return value
 
 
-def _output_file(name: str, value: str, suffix: str) -> Path:
-    """Check an output file argument: the right suffix and a writable directory."""
+def _output_file(name: str, value: str, suffix: str, force: bool = False) -> Path:
+    """Check an output file argument: the right suffix, a writable directory, and not an
+    existing file unless ``force``."""
     path = Path(value)
     if path.suffix.lower() != suffix:
         raise ConfigError(None, name, value, f"must end in {suffix}")
+    if path.exists() and not force:
+        raise ConfigError(None, name, value, "exists: use --force to overwrite it")
     parent = path.resolve().parent
     if not parent.is_dir():
         raise ConfigError(None, name, value, f"directory {parent} does not exist")
@@ -118,7 +121,7 @@ def _cmd_world(args: argparse.Namespace) -> int:
 
         meshcat = make_meshcat()
         print(f"meshcat     {meshcat.web_url()} (paced at real time)", flush=True)
-    record = _output_file("--record", args.record, ".html") if args.record else None
+    record = _output_file("--record", args.record, ".html", args.force) if args.record else None
     result = drive_open_loop(
         scenario,
         v,
@@ -155,7 +158,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.seed < 0:
         raise ConfigError(None, "--seed", args.seed, "must be >= 0")
-    plot = _output_file("--plot", args.plot, ".png") if args.plot else None
+    plot = _output_file("--plot", args.plot, ".png", args.force) if args.plot else None
     report = plan_on_scenario(scenario, seed=args.seed)
     if plot:
         plot_plan(report, scenario, plot)
@@ -198,7 +201,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     if out.exists() and not out.is_dir():
         raise ConfigError(None, "--out", str(out), "exists and is not a directory")
-    record = _output_file("--record", args.record, ".html") if args.record else None
+    if out.is_dir() and any(out.iterdir()) and not args.force:
+        raise ConfigError(
+            None, "--out", str(out), "exists and is not empty: use --force to overwrite it"
+        )
+    record = _output_file("--record", args.record, ".html", args.force) if args.record else None
     meshcat = None
     if args.meshcat:
         from drake_nav.visualization import make_meshcat
@@ -321,6 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--record", metavar="FILE.html", help="write a self-contained HTML replay to FILE.html"
     )
+    p.add_argument("--force", action="store_true", help="overwrite an existing --record file")
     p.add_argument(
         "--json",
         action="store_true",
@@ -338,6 +346,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
     p.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the trees, ellipse and paths")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     p.add_argument(
         "--json",
         action="store_true",
@@ -349,8 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
         "run",
         help="run a navigation episode and write its result",
         description="Run one navigation episode (until success, collision or the time limit) "
-        "and write DIR/result.json, DIR/trajectory.csv and DIR/tracks.csv. Exits 0 whatever "
-        "the outcome; 2 for bad input.",
+        "and write DIR/result.json, trajectory.csv, tracks.csv, paths.csv, events.log and "
+        "scenario.yaml. A non-empty DIR is refused unless --force. Exits 0 whatever the "
+        "outcome; 2 for bad input.",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
     p.add_argument("--method", default="gvo_rrt", help="gvo_rrt (default), gvo or dwa")
@@ -358,6 +368,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output directory (default out/NAME_METHOD_SEED)")
     p.add_argument("--meshcat", action="store_true", help="show it live (paced at real time)")
     p.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML replay")
+    p.add_argument(
+        "--force", action="store_true", help="overwrite a non-empty --out DIR / --record file"
+    )
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser(
         "bench",
@@ -403,7 +416,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``drake-nav`` console script; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # usage errors (2) and --help (0): a status, not an exception
+        return e.code if isinstance(e.code, int) else (EXIT_OK if e.code is None else 2)
     try:
         return int(args.func(args))
     except ConfigError as e:

@@ -77,10 +77,12 @@ class LidarParams(_Validated):
     """SICK TiM561 2D lidar (paper Table I)."""
 
     fov_deg: float = num(270.0, gt=0.0, le=360.0)  # deg, field of view centred ahead
-    num_beams: int = num(811, ge=2)  # beams over the field of view (1/3 deg apart by default)
+    num_beams: int = num(
+        811, ge=2, le=10000
+    )  # beams over the field of view (1/3 deg apart by default)
     range_min: float = num(0.05, ge=0.0)  # m, returns nearer than this read as no return
     range_max: float = num(10.0, gt=0.0)  # m, returns farther than this read as no return
-    rate_hz: float = num(15.0, gt=0.0)  # Hz, scan rate
+    rate_hz: float = num(15.0, gt=0.0, le=100.0)  # Hz, scan rate
     noise_std: float = num(0.02, ge=0.0)  # m, Gaussian range noise (seeded per scan)
     mount_height: float = num(0.30, gt=0.0)  # m, height of the scan plane above the floor
     # (the model's lidar frame is 0.30 m up; another value raises the scan plane to it)
@@ -104,7 +106,7 @@ class LidarParams(_Validated):
 class OdometryParams(_Validated):
     """Pose estimate published to navigation; noise and drift default to off."""
 
-    rate_hz: float = num(15.0, gt=0.0)  # Hz, publication rate
+    rate_hz: float = num(15.0, gt=0.0, le=100.0)  # Hz, publication rate
     position_noise_std: float = num(0.0, ge=0.0)  # m, white noise on x and y
     yaw_noise_std: float = num(0.0, ge=0.0)  # rad, white noise on yaw
     velocity_noise_std: float = num(0.0, ge=0.0)  # m/s and rad/s, white noise on [v, w]
@@ -127,7 +129,7 @@ class ClustererParams(_Validated):
     person_radius: float = num(0.3, gt=0.0)  # m, prior on a person's radius (circle fit)
     person_radius_std: float = num(0.05, gt=0.0)  # m, its standard deviation
     center_floor_std: float = num(0.005, ge=0.0)  # m, floor on a fitted centre's std per axis
-    map_resolution: float = num(0.05, gt=0.0)  # m, occupancy grid cell size
+    map_resolution: float = num(0.05, ge=0.01, le=1.0)  # m, occupancy grid cell size
     map_margin: float = num(1.0, ge=0.0)  # m, the grid covers the world bounds plus this
     clear_range: float = num(10.0, gt=0.0)  # m, free space is cleared this far along a beam
     log_odds_hit: float = num(0.85, gt=0.0)  # log-odds added to a cell hit by a static return
@@ -166,7 +168,9 @@ class TrackerParams(_Validated):
     moving_speed: float = num(0.25, gt=0.0)  # m/s, speed a track must show to be `moving`
     moving_chi2: float = num(9.21, gt=0.0)  # v^T P_v^-1 v above this: the speed is significant
     max_speed: float = num(2.5, gt=0.0)  # m/s, a track significantly faster is no person: deleted
-    max_tracks: int = num(32, ge=1)  # cap on simultaneous tracks (oldest tentative dropped)
+    max_tracks: int = num(
+        32, ge=1, le=1000
+    )  # cap on simultaneous tracks (oldest tentative dropped)
     radius_floor_std: float = num(0.01, gt=0.0)  # m, floor on a track's radius uncertainty
 
 
@@ -180,8 +184,8 @@ class PlannerParams(_Validated):
     goal_bias: float = num(0.1, ge=0.0, lt=1.0)  # fraction of first-pass samples at the goal
     clearance_margin: float = num(0.1, ge=0.0)  # m, dis_th = robot_radius + this
     angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
-    max_nodes: int = num(20000, ge=10)  # cap on any pass's node budget
-    path_spacing: float = num(0.05, gt=0.0)  # m, spacing of the resampled spline
+    max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's node budget
+    path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, spacing of the resampled spline
     replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
     seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
 
@@ -207,8 +211,8 @@ class GVOParams(_Validated):
     Thresholds left at ``None`` are derived from the platform's limits (see the GVO module).
     """
 
-    n_actions: int = num(500, ge=2)  # sampled (v, w) actions
-    dt: float = num(0.1, gt=0.0)  # s, step of the predicted arcs
+    n_actions: int = num(500, ge=2, le=20000)  # sampled (v, w) actions
+    dt: float = num(0.1, ge=0.01, le=1.0)  # s, step of the predicted arcs
     t_s_th: float | None = num(None, gt=0.0)  # s, static look-ahead window
     t_d_th: float | None = num(None, gt=0.0)  # s, dynamic (people) look-ahead window
     t_c_th: float | None = num(None, gt=0.0)  # s, stop when every action collides sooner
@@ -234,9 +238,9 @@ class DWAParams(_Validated):
     clearance_weight: float = num(0.2, ge=0.0)  # weight of the clearance score
     velocity_weight: float = num(0.1, ge=0.0)  # weight of the forward-speed score
     predict_time: float = num(2.0, gt=0.0)  # s, horizon of each simulated arc
-    dt: float = num(0.1, gt=0.0)  # s, step of the simulated arcs
-    n_v: int = num(11, ge=2)  # samples of v in the window
-    n_w: int = num(21, ge=2)  # samples of w in the window
+    dt: float = num(0.1, ge=0.01, le=1.0)  # s, step of the simulated arcs
+    n_v: int = num(11, ge=2, le=200)  # samples of v in the window
+    n_w: int = num(21, ge=2, le=200)  # samples of w in the window
     clearance_cap: float = num(2.0, gt=0.0)  # m, clearance beyond this scores the same
     stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this (no scans): stop
 
@@ -254,3 +258,34 @@ class Params:
     follower: FollowerParams = dc.field(default_factory=FollowerParams)
     gvo: GVOParams = dc.field(default_factory=GVOParams)
     dwa: DWAParams = dc.field(default_factory=DWAParams)
+
+    def _relations(self) -> Iterator[tuple[str, Any, str]]:
+        v_max = self.platform.v_max
+        if self.follower.v_cruise > v_max:
+            yield (
+                "follower.v_cruise",
+                self.follower.v_cruise,
+                f"must be <= platform.v_max = {v_max:g}",
+            )
+        if self.dwa.predict_time < self.dwa.dt:
+            yield (
+                "dwa.predict_time",
+                self.dwa.predict_time,
+                f"must be >= dwa.dt = {self.dwa.dt:g}",
+            )
+        for key in ("t_s_th", "t_d_th"):
+            value = getattr(self.gvo, key)
+            if value is not None and value < self.gvo.dt:
+                yield (f"gvo.{key}", value, f"must be >= gvo.dt = {self.gvo.dt:g}")
+        if self.tracker.tentative_max_misses > self.tracker.max_misses:
+            yield (
+                "tracker.tentative_max_misses",
+                self.tracker.tentative_max_misses,
+                f"must be <= tracker.max_misses = {self.tracker.max_misses}",
+            )
+        if self.planner.path_spacing >= self.planner.max_edge:
+            yield (
+                "planner.path_spacing",
+                self.planner.path_spacing,
+                f"must be < planner.max_edge = {self.planner.max_edge:g}",
+            )

@@ -54,6 +54,9 @@ __all__ = [
 #: Largest scenario file accepted (bytes); larger files are refused before parsing.
 MAX_FILE_BYTES = 1_000_000
 
+#: Largest side (m) of a room: the occupancy grids cover the room at a few cm.
+MAX_ROOM_SIZE = 200.0
+
 #: Pedestrian behaviours known to this version (the `behavior` key).
 BEHAVIORS = ("scripted", "stop", "reverse", "random")
 
@@ -98,6 +101,8 @@ class WorldSpec:
             yield ("bounds", self.bounds, "x_max must be greater than x_min")
         if y1 <= y0:
             yield ("bounds", self.bounds, "y_max must be greater than y_min")
+        if max(x1 - x0, y1 - y0) > MAX_ROOM_SIZE:
+            yield ("bounds", self.bounds, f"a side longer than {MAX_ROOM_SIZE:g} m")
 
 
 @dc.dataclass
@@ -224,7 +229,7 @@ class Scenario:
     """A navigation scenario; see the module docstring for the file format."""
 
     name: str = ""  # defaults to the file's stem
-    time_limit: float = num(40.0, gt=0.0)  # s
+    time_limit: float = num(40.0, gt=0.0, le=3600.0)  # s (at most an hour of simulated time)
     world: WorldSpec = dc.field(default_factory=WorldSpec, metadata={"required": True})
     robot: RobotSpec = dc.field(default_factory=RobotSpec, metadata={"required": True})
     pedestrians: list[PedestrianSpec] = dc.field(default_factory=list)

@@ -45,6 +45,14 @@ def format_value(value: Any, limit: int = 80) -> str:
     return text
 
 
+def _printable(text: str) -> str:
+    """Text with control and other non-printable characters escaped (``\\x1e``): a message
+    stays on one line whatever junk a file holds."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class ConfigError(ValueError):
     """A bad value in a scenario file or a parameter dataclass.
 
@@ -57,11 +65,13 @@ class ConfigError(ValueError):
 
     def __init__(self, file: str | None, field: str, value: Any, reason: str):
         self.file = file
-        self.field = field or "(root)"
+        self.field = _printable(field) or "(root)"
         self.value = value
         self.reason = reason
         prefix = f"{file}: " if file else ""
-        super().__init__(f"{prefix}{self.field} = {format_value(value)}: {reason}")
+        super().__init__(
+            f"{prefix}{self.field} = {_printable(format_value(value))}: {_printable(reason)}"
+        )
 
     def with_file(self, file: str, prefix: str = "") -> "ConfigError":
         """The same error, attributed to ``file`` and nested under ``prefix``."""
@@ -119,6 +129,8 @@ def seq(
 def _join(path: str, key: str | int) -> str:
     if isinstance(key, int):
         return f"{path}[{key}]"
+    if key == "" or not isinstance(key, str):
+        key = repr(key)
     return f"{path}.{key}" if path else key
 
 

@@ -264,3 +264,47 @@ def test_summary_rates_and_times():
     assert (s["time_to_goal_mean"], s["time_to_goal_std"]) == (11.0, 1.0)
     assert s["min_pedestrian_distance_min"] == 0.0
     assert s["min_pedestrian_distance_mean"] == pytest.approx(0.45)
+
+
+def test_bench_killed_at_random_points_several_times_completes_the_set(small, tmp_path):
+    """SIGKILL the bench (process group: parent and workers) at seeded random moments, four
+    times, restarting each time: in the end every episode is in results.csv exactly once and
+    every row parses (a torn last line is reported and redone, never kept or lost)."""
+    out = tmp_path / "bench"
+    cmd = [
+        sys.executable,
+        "-m",
+        "drake_nav.cli",
+        "bench",
+        str(small),
+        "--methods",
+        "gvo,dwa",
+        "--runs",
+        "3",
+        "--jobs",
+        "2",
+        "--out",
+        str(out),
+        "--no-figures",
+        "--quiet",
+    ]
+    rng = np.random.default_rng(11)
+    kills = 0
+    for _ in range(4):
+        proc = subprocess.Popen(
+            cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
+        delay = rng.uniform(3.0, 9.0)  # spawn + import take ~3 s; episodes ~1-2 s each
+        try:
+            proc.wait(timeout=delay)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            kills += 1
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert kills >= 2
+    rows, bad = read_results(out / "results.csv")
+    assert not bad
+    assert sorted(rows) == sorted(("small", m, s) for m in ("gvo", "dwa") for s in range(3))
+    assert len(_rows(out / "results.csv")) == 6  # no duplicates

@@ -51,19 +51,15 @@ def test_check_bad_file_exits_2_with_message_and_no_traceback(tmp_path):
 def test_unknown_scenario_and_bad_usage(capsys):
     assert main(["check", "no_such_scenario"]) == 2
     assert "no built-in scenario of that name" in capsys.readouterr().err
-    with pytest.raises(SystemExit) as info:
-        main(["frobnicate"])
-    assert info.value.code == 2
-    with pytest.raises(SystemExit) as info:
-        main(["check"])
-    assert info.value.code == 2
+    assert main(["frobnicate"]) == 2  # usage errors are a status, not an exception
+    assert main(["check"]) == 2
 
 
-@pytest.mark.parametrize("command", [[], ["check"], ["list"], ["world"], ["plan"], ["run"]])
+@pytest.mark.parametrize(
+    "command", [[], ["check"], ["list"], ["world"], ["plan"], ["run"], ["bench"], ["plot"]]
+)
 def test_help_for_every_command(command, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([*command, "--help"])
-    assert info.value.code == 0
+    assert main([*command, "--help"]) == 0
     assert "usage: drake-nav" in capsys.readouterr().out
 
 
@@ -102,7 +98,24 @@ def test_world_bad_arguments(args, message, capsys):
 
 
 def test_world_bad_argument_type_is_a_usage_error(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["world", "empty_room", "--v", "fast"])
-    assert info.value.code == 2
+    assert main(["world", "empty_room", "--v", "fast"]) == 2
     assert "invalid float value: 'fast'" in capsys.readouterr().err
+
+
+def test_outputs_are_never_silently_overwritten(tmp_path, capsys):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "result.json").write_text("{}")
+    assert main(["run", "empty_room", "--out", str(out)]) == 2
+    assert "exists and is not empty: use --force" in capsys.readouterr().err
+    assert (out / "result.json").read_text() == "{}"
+    plot = tmp_path / "plan.png"
+    plot.write_bytes(b"mine")
+    assert main(["plan", "empty_room", "--plot", str(plot)]) == 2
+    assert "--plot = " in capsys.readouterr().err and plot.read_bytes() == b"mine"
+    assert main(["plan", "empty_room", "--plot", str(plot), "--force"]) == 0
+    assert plot.read_bytes()[:4] == b"\x89PNG"
+    record = tmp_path / "w.html"
+    record.write_text("mine")
+    assert main(["world", "empty_room", "--duration", "0.1", "--record", str(record)]) == 2
+    assert record.read_text() == "mine"
