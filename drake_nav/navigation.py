@@ -163,7 +163,10 @@ def build_navigation_diagram(
     if dwa is not None:
         command_port = dwa.GetOutputPort("command")
     else:
-        gvo = b.AddNamedSystem("gvo_selector", GVOSelector(p.gvo, p.platform, period))
+        gvo = b.AddNamedSystem(
+            "gvo_selector",
+            GVOSelector(p.gvo, p.platform, period, acceleration_window=p.gvo.acceleration_window),
+        )
         b.Connect(reference_port, gvo.GetInputPort("reference_action"))
         b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
         b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))

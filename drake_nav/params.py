@@ -224,6 +224,9 @@ class GVOParams(_Validated):
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)
     stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this (no scans): stop
+    # s: sample only the actions the acceleration limits reach in this time from the current
+    # velocity (None: the whole (v, w) box, as the paper; see the README's GVOSelector)
+    acceleration_window: float | None = num(0.3, gt=0.0)
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

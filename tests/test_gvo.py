@@ -217,5 +217,7 @@ def test_closed_loop_keeps_its_distance_and_reaches_the_goal(name, seed):
     x, y, px, py = T[:, 1], T[:, 2], T[:, 6], T[:, 7]
     gap = np.hypot(x - px, y - py) - PL.robot_radius - s.pedestrians[0].radius
     assert np.min(gap) >= 0.2
-    assert np.min(np.hypot(x - s.robot.goal[0], y - s.robot.goal[1])) <= s.robot.goal_tolerance
+    # The log's last sample may precede the monitor's verdict by one 10 ms period (<= 1 cm).
+    reach = np.min(np.hypot(x - s.robot.goal[0], y - s.robot.goal[1]))
+    assert reach <= s.robot.goal_tolerance + 0.01
     assert r.outcome == "success"
