@@ -327,3 +327,40 @@ def test_a_route_too_tight_to_smooth_falls_back_to_the_first_pass():
     )
     assert np.min(static_distance(s, fine)) > 0.3
     assert np.max(np.abs(sm["curvature"])) <= np.pi / 0.8
+
+
+def test_goal_beside_the_tree_is_connected_through_one_turn():
+    """A tree along the x axis passes beside the goal: no node reaches it within one edge and
+    the turn limit, so the goal joins through one steered node; every edge and turn holds."""
+    from drake_nav.algorithms.rrt_star import rrt_star
+
+    cmap = ClearanceMap.from_occupancy(np.zeros((100, 100), bool), [-1.0, -2.5], 0.05)
+    line = np.array([[0.6, 0.0], [1.2, 0.0], [1.8, 0.0]])
+    goal = np.array([2.0, 0.5])
+    th = np.deg2rad(60.0)
+    tree, g = rrt_star(
+        np.zeros(3),
+        goal,
+        cmap,
+        lambda n: np.resize(line, (n, 2)),
+        3,
+        max_edge=0.6,
+        dis_th=0.2,
+        angle_th=th,
+    )
+    nodes = tree.nodes[: tree.n]
+    np.testing.assert_allclose(nodes[1:4], line)  # the sampler's points, steered straight
+    # No node reaches the goal directly: within one edge it needs a turn over the limit.
+    d = np.linalg.norm(nodes[:4] - goal, axis=1)
+    direct = [k for k in range(4) if d[k] <= 0.6]
+    assert direct and all(
+        abs(wrap_angle(np.arctan2(*(goal - nodes[k])[::-1]) - tree.heading[k])) >= th
+        for k in direct
+    )
+    assert g >= 0 and tree.n == 6
+    path = tree.path_to(g)
+    np.testing.assert_allclose(path[-1], goal)
+    edges = np.diff(path, axis=0)
+    assert np.all(np.linalg.norm(edges, axis=1) <= 0.6 + 1e-9)
+    turns = wrap_angle(np.diff(np.concatenate([[0.0], np.arctan2(edges[:, 1], edges[:, 0])])))
+    assert np.max(np.abs(turns)) < th
