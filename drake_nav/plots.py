@@ -251,7 +251,11 @@ def fig8(summary: Sequence[dict], path: "str | Path") -> Path:
     scenes = list(dict.fromkeys(s["scenario"] for s in summary))
     methods = list(dict.fromkeys(s["method"] for s in summary))
     by = {(s["scenario"], s["method"]): s for s in summary}
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(max(8, 2.2 * len(scenes) + 3), 4))
+    many = len(scenes) > 5  # stacked, with slanted labels
+    if many:
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(max(8, 0.9 * len(scenes) + 3), 8))
+    else:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(max(8, 2.2 * len(scenes) + 3), 4))
     width = 0.8 / max(len(methods), 1)
     x = np.arange(len(scenes))
     for j, m in enumerate(methods):
@@ -266,14 +270,23 @@ def fig8(summary: Sequence[dict], path: "str | Path") -> Path:
             s = by.get((sc, m))
             if s is not None and s["time_to_goal_mean"] is None:
                 ax2.text(xi, 0.5, "none", rotation=90, ha="center", va="bottom", fontsize=7)
+    # A prefix every scene shares up to an underscore (``stress_``) goes to the title.
+    first = scenes[0].split("_")[0] + "_" if "_" in scenes[0] else ""
+    prefix = first if len(scenes) > 1 and all(sc.startswith(first) for sc in scenes) else ""
+    labels = [sc[len(prefix) :] for sc in scenes]
     for ax in (ax1, ax2):
-        ax.set_xticks(x, scenes)
+        if many:
+            ax.set_xticks(x, labels, rotation=30, ha="right")
+        else:
+            ax.set_xticks(x, labels)
         ax.legend(fontsize=8)
     ax1.set_ylabel("success rate (%)")
     ax1.set_ylim(0, 105)
     ax2.set_ylabel("time to goal over successes (s)")
     runs = sorted({s["runs"] for s in summary})
-    fig.suptitle(f"success and time to goal ({'/'.join(map(str, runs))} runs each)")
+    title = f"success and time to goal ({'/'.join(map(str, runs))} runs each)"
+    fig.suptitle(f"{prefix.rstrip('_')}: {title}" if prefix else title)
+    fig.tight_layout()
     return save_figure(fig, path)
 
 
