@@ -227,11 +227,6 @@ class GVOParams(_Validated):
     # s: sample only the actions the acceleration limits reach in this time from the current
     # velocity (None: the whole (v, w) box, as the paper; see the README's GVOSelector)
     acceleration_window: float | None = num(0.3, gt=0.0)
-    # past a standing person (beyond the paper): slow enough to brake to contact_speed if the
-    # person steps toward the robot at approach_speed (None: off), reacting after reaction_time
-    approach_speed: float | None = num(1.0, gt=0.0)  # m/s
-    reaction_time: float = num(0.15, ge=0.0)  # s
-    contact_speed: float = num(0.1, ge=0.0)  # m/s
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

@@ -146,30 +146,6 @@ def test_nan_anywhere_stops_with_the_reason(kwargs, reason):
     np.testing.assert_array_equal(d.command, [0.0, 0.0])
 
 
-def test_passing_a_standing_person_is_slow_enough_to_brake():
-    """A person standing 0.3 m (surface) beside the straight path: the robot passes no faster
-    than it could brake to 0.1 m/s if the person stepped toward it at 1 m/s after a 0.15 s
-    reaction: 0.1 + 2 (0.3 / 1 - 0.15) = 0.4 m/s (a_max 2). Walking people (and the box
-    without people) are not limited."""
-    from drake_nav.algorithms.gvo import separation_speed_limit
-
-    assert separation_speed_limit(0.3, GP, PL) == pytest.approx(0.4)
-    assert separation_speed_limit(0.0, GP, PL) == pytest.approx(0.1)
-    assert separation_speed_limit(0.5, GP, PL) == pytest.approx(0.8)
-    y = PL.robot_radius + 0.3 + 0.3  # centre of a person whose surface is 0.3 m from the robot
-    m, c, r = person(0.0, y, 0.0, 0.0, sp=0.02, sv=0.02)  # beside the robot now
-    params = dc.replace(GP, person_margin=0.0)
-    u = np.array([0.8, 0.0])
-    kw = dict(velocity=np.array([0.4, 0.0]))
-    d = gvo_decide(ORIGIN, u, np.zeros((0, 2)), m, c, r, params, PL, track_standing=[True], **kw)
-    assert d.command[0] <= 0.4 + 1e-9 and d.command[0] > 0.0
-    free = gvo_decide(ORIGIN, u, np.zeros((0, 2)), m, c, r, params, PL, track_standing=[False])
-    assert free.command[0] > 0.4  # the same person, not standing: no limit
-    far = person(0.0, y + 1.0, 0.0, 0.0)
-    d = gvo_decide(ORIGIN, u, np.zeros((0, 2)), *far, params, PL, track_standing=[True])
-    np.testing.assert_allclose(d.command, u)  # 1.3 m away: the limit (2.4 m/s) does not bind
-
-
 def test_system_fixvalue_eval():
     dut = GVOSelector(GP, PL, 1.0 / 15.0)
     context = dut.CreateDefaultContext()

@@ -41,7 +41,6 @@ __all__ = [
     "person_density",
     "person_mahalanobis2",
     "sample_actions",
-    "separation_speed_limit",
     "static_distances",
 ]
 
@@ -196,18 +195,6 @@ def person_mahalanobis2(
     return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
 
 
-def separation_speed_limit(gap: float, params, platform) -> float:
-    """The largest speed (m/s) past a standing person ``gap`` m away (surface to surface):
-    the robot can still brake to ``contact_speed`` if the person steps toward it at
-    ``approach_speed``, reacting after ``reaction_time``:
-    ``contact_speed + a_max max(gap / approach_speed - reaction_time, 0)`` (at the defaults:
-    0.5 m -> 0.8 m/s, 0.3 m -> 0.4 m/s). People walk blind to the robot and a standing one
-    may step out at any moment (speed-and-separation monitoring, as in ISO/TS 15066).
-    """
-    slack = max(gap / params.approach_speed - params.reaction_time, 0.0)
-    return params.contact_speed + platform.a_max * slack
-
-
 def first_violation(violated: np.ndarray, times: np.ndarray, horizon: float) -> np.ndarray:
     """(A,) t_min: the first time each row (A, K) is violated, the horizon if never."""
     any_v = violated.any(axis=1)
@@ -239,7 +226,6 @@ def gvo_decide(
     platform,
     velocity: np.ndarray | None = None,
     acceleration_window: float | None = None,
-    track_standing: np.ndarray | None = None,
 ) -> GVODecision:
     """Algorithm 3 for one control step (see the module docstring).
 
@@ -253,8 +239,6 @@ def gvo_decide(
         velocity: the current [v, w], for the acceleration window.
         acceleration_window: s; if set, actions are limited to what the platform's
             acceleration limits reach from ``velocity`` in that time.
-        track_standing: (T,) bool, the tracks of people standing still (not moving): the
-            robot passes them no faster than :func:`separation_speed_limit` allows.
     """
     empty = np.zeros((0, 2))
 
@@ -311,14 +295,6 @@ def gvo_decide(
     violated = bad_s | bad_d
     t_min = first_violation(violated, times, horizon)
     accepted = ~violated.any(axis=1)
-    standing = np.asarray(track_standing, bool) if track_standing is not None else None
-    if standing is not None and standing.any() and params.approach_speed is not None:
-        gap = np.linalg.norm(means[standing, :2] - np.asarray(pose[:2], float), axis=1)
-        gap -= np.asarray(track_radii, float)[standing] + platform.robot_radius
-        v_cap = separation_speed_limit(float(np.min(gap)), params, platform)
-        too_fast = actions[:, 0] > v_cap + 1e-9
-        accepted &= ~too_fast
-        t_min = np.where(too_fast, np.minimum(t_min, 0.0), t_min)
     # Follow: u* itself is safe and nothing comes near its arc (static: nothing within half
     # dis_sta of it; people: the density along it stays under p_th / 10).
     if (

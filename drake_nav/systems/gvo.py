@@ -13,8 +13,6 @@ from drake_nav.params import GVOParams, PlatformParams
 __all__ = ["GVO_OFFSET", "GVODiagnostics", "GVOSelector"]
 
 GVO_OFFSET = 5e-3  # s after the scan (after the follower)
-#: Standing tracks up to this radius (m) count as people for the speed limit (not clutter).
-STANDING_RADIUS = 0.45
 
 
 @dc.dataclass(frozen=True)
@@ -140,7 +138,6 @@ class GVOSelector(LeafSystem):
             self._platform,
             velocity=vel,
             acceleration_window=self._window,
-            track_standing=~tracks.moving[use] & (tracks.radii[use] <= STANDING_RADIUS),
         )
         state.get_mutable_discrete_state(self._command).SetFromVector(d.command)
         state.get_mutable_abstract_state(int(self._diag)).set_value(
