@@ -325,66 +325,7 @@ def rrt_star(
             goal_index = tree.add(
                 goal, int(cand[j]), float(total[j]), float(cand_ang[j]), cmap.clearance_at(*goal)
             )
-    if goal_index < 0:
-        goal_index = _connect_goal_by_a_turn(tree, goal, cmap, max_edge, dis_th, angle_th, th_goal)
     return tree, goal_index
-
-
-def _connect_goal_by_a_turn(tree: Tree, goal, cmap, max_edge, dis_th, angle_th, th_goal) -> int:
-    """Connect the goal through one intermediate node when no node can reach it directly.
-
-    Nodes near the goal whose headings point past it (the tree orbits a goal it cannot turn
-    to) get a node M steered from them within the turn limit toward the goal, then M -> goal;
-    both edges keep the clearance and every turn stays under angle_th — the same checks as
-    any edge. Beyond the paper: without it the low-density pass often ended next to the goal
-    unconnected and had to restart wider (on benchmark map 0: 28 nodes within one edge).
-    Returns the goal's index or -1.
-    """
-    nodes = tree.nodes[: tree.n]
-    dist = np.linalg.norm(nodes - goal, axis=1)
-    near = np.flatnonzero((dist <= 2 * max_edge) & (dist > 1e-9))
-    if len(near) == 0:
-        return -1
-    best = None
-    limit = STEER_TURN * angle_th
-    for b in near[np.argsort(tree.cost[near] + dist[near])][:16]:
-        to_goal = np.arctan2(goal[1] - nodes[b, 1], goal[0] - nodes[b, 0])
-        turn = float(wrap_angle(to_goal - tree.heading[b]))
-        for frac in (0.5, 1.0):
-            step = frac * max_edge
-            heading_m = float(tree.heading[b]) + float(np.clip(turn, -limit, limit))
-            m = nodes[b] + step * np.array([np.cos(heading_m), np.sin(heading_m)])
-            last = goal - m
-            d_last = float(np.hypot(*last))
-            if d_last > max_edge or d_last < 1e-9:
-                continue
-            if abs(wrap_angle(np.arctan2(last[1], last[0]) - heading_m)) >= angle_th:
-                continue
-            c_m = cmap.clearance_at(m[0], m[1])
-            if c_m <= dis_th:
-                continue
-            free = cmap.segments_free(
-                np.array([nodes[b], m]), np.array([m, goal]), np.array([dis_th, th_goal])
-            )
-            if not free.all():
-                continue
-            cost = float(tree.cost[b]) + step + d_last
-            if best is None or cost < best[0]:
-                best = (
-                    cost,
-                    int(b),
-                    m,
-                    heading_m,
-                    c_m,
-                    d_last,
-                    float(np.arctan2(last[1], last[0])),
-                )
-            break
-    if best is None:
-        return -1
-    cost, b, m, heading_m, c_m, d_last, heading_g = best
-    k = tree.add(m, b, cost - d_last, heading_m, c_m)
-    return tree.add(goal, k, cost, heading_g, cmap.clearance_at(*goal))
 
 
 def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th, angle_th):
