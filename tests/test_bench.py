@@ -269,8 +269,14 @@ def test_summary_rates_and_times():
 def test_bench_killed_at_random_points_several_times_completes_the_set(small, tmp_path):
     """SIGKILL the bench (process group: parent and workers) at seeded random moments, four
     times, restarting each time: in the end every episode is in results.csv exactly once and
-    every row parses (a torn last line is reported and redone, never kept or lost)."""
+    every row parses (a torn last line is reported and redone, never kept or lost).
+
+    The moments are tied to the bench's progress, not the clock (a fast machine finishes a
+    small bench before any fixed delay): each round waits for a random number of new rows
+    (none: a kill during start-up or the first episodes), then a random fraction of a second.
+    """
     out = tmp_path / "bench"
+    total = 8
     cmd = [
         sys.executable,
         "-m",
@@ -280,7 +286,7 @@ def test_bench_killed_at_random_points_several_times_completes_the_set(small, tm
         "--methods",
         "gvo,dwa",
         "--runs",
-        "3",
+        str(total // 2),
         "--jobs",
         "2",
         "--out",
@@ -288,23 +294,36 @@ def test_bench_killed_at_random_points_several_times_completes_the_set(small, tm
         "--no-figures",
         "--quiet",
     ]
+
+    def rows_written() -> int:
+        path = out / "results.csv"
+        return max(len(path.read_bytes().splitlines()) - 1, 0) if path.exists() else 0
+
     rng = np.random.default_rng(11)
     kills = 0
     for _ in range(4):
+        have = min(rows_written(), total - 1)
+        target = int(rng.integers(have, total))  # < total: at least one episode left to cut
         proc = subprocess.Popen(
             cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
         )
-        delay = rng.uniform(3.0, 9.0)  # spawn + import take ~3 s; episodes ~1-2 s each
-        try:
-            proc.wait(timeout=delay)
-        except subprocess.TimeoutExpired:
+        deadline = time.monotonic() + 120.0
+        if target == have:
+            time.sleep(rng.uniform(0.5, 3.0))
+        else:
+            while rows_written() < target and proc.poll() is None:
+                assert time.monotonic() < deadline, "the bench made no progress"
+                time.sleep(0.02)
+            time.sleep(rng.uniform(0.0, 0.5))
+        if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
             kills += 1
+        proc.wait()
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert kills >= 2
     rows, bad = read_results(out / "results.csv")
     assert not bad
-    assert sorted(rows) == sorted(("small", m, s) for m in ("gvo", "dwa") for s in range(3))
-    assert len(_rows(out / "results.csv")) == 6  # no duplicates
+    expected = [("small", m, s) for m in ("gvo", "dwa") for s in range(total // 2)]
+    assert sorted(rows) == sorted(expected)
+    assert len(_rows(out / "results.csv")) == total  # no duplicates
