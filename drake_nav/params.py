@@ -227,6 +227,9 @@ class GVOParams(_Validated):
     # s: sample only the actions the acceleration limits reach in this time from the current
     # velocity (None: the whole (v, w) box, as the paper; see the README's GVOSelector)
     acceleration_window: float | None = num(0.3, gt=0.0)
+    # m/s, the fastest escape out of the static margin when already inside it (None: no
+    # escape, the robot stops there as the paper's GVO would; see the README's GVOSelector)
+    escape_speed: float | None = num(0.1, gt=0.0)
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

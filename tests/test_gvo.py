@@ -84,6 +84,35 @@ def test_boxed_in_stops():
     np.testing.assert_allclose(d.command, [0.0, 0.0])
 
 
+def test_inside_the_margin_beside_a_wall_escapes_instead_of_freezing():
+    """Noisy or newly mapped points 0.2 m from the centre (inside robot radius + margin, outside
+    the footprint), the robot at rest turned 0.5 rad away from them: standing still violates
+    at once and nothing it can reach in 0.1 s gets out, so the paper's rule stops for good;
+    the escape must move it, slowly and only away from the wall (the wall's geometry is the
+    judge)."""
+    wall = line([-3.0, 0.2], [3.0, 0.2], 600)
+    limit = PL.robot_radius + GP.static_margin
+    assert 0.2 < limit
+    pose = np.array([0.0, 0.0, -0.5])
+
+    def standing(params):  # at rest: the acceleration window, as in the closed loop
+        return gvo_decide(
+            pose, np.array([0.5, 0.0]), wall, *NO_TRACKS, params, PL, np.zeros(2), 0.3
+        )
+
+    assert standing(dc.replace(GP, escape_speed=None)).mode == "stop"
+    d = standing(GP)
+    assert d.mode == "avoid" and d.accepted.any() and d.command[0] > 0.0
+    t = np.linspace(0, derived_thresholds(GP, PL).t_s_th, 50)
+    # Every accepted action is slow, never nears the wall (up to the 5 cm distance grid), and
+    # ends out of the margin (less the grid's half diagonal).
+    for v, w in d.actions[d.accepted]:
+        y = arc_poses(pose, v, w, t)[:, 1]
+        assert v <= GP.escape_speed + 1e-9
+        assert np.all(y <= 0.05)
+        assert 0.2 - y[-1] >= limit - 0.036
+
+
 def test_straight_actions_are_exact_lines():
     actions = sample_actions([0.5, 0.0], PL, 100)
     assert np.any(actions[:, 1] == 0.0)

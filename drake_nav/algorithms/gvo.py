@@ -268,13 +268,42 @@ def gvo_decide(
             (max(-platform.w_max, velocity[1] - dw), min(platform.w_max, velocity[1] + dw)),
         )
     actions = sample_actions(u_star, platform, params.n_actions, window)
+    here = np.asarray(pose[:2], float)
+    limit = platform.robot_radius + params.static_margin
+    d_here = float(static_distances(here[None], pts, here, th.dis_sta)[0])
+    inside = d_here < limit and params.escape_speed is not None
+    if inside:
+        # Inside the static margin: add a fan of slow arcs to escape along (below).
+        (v_lo, v_hi), (w_lo, w_hi) = window or (
+            (0.0, platform.v_max),
+            (-platform.w_max, platform.w_max),
+        )
+        v_esc = min(params.escape_speed, v_hi)
+        if v_esc > max(v_lo, 0.0):
+            fan = np.column_stack([np.full(41, v_esc), np.linspace(w_lo, w_hi, 41)])
+            actions = np.vstack([actions, fan])
     poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
     xy = poses[..., :2]  # (A, K, 2)
     # Static obstacles within t_s_th.
     static_window = times <= th.t_s_th + 1e-9
-    d_s = static_distances(xy[:, static_window], pts, np.asarray(pose[:2]), th.dis_sta)
+    d_s = static_distances(xy[:, static_window], pts, here, th.dis_sta)
     bad_s = np.zeros(xy.shape[:2], bool)
-    bad_s[:, static_window] = d_s < platform.robot_radius + params.static_margin
+    bad_s[:, static_window] = d_s < limit
+    if inside:
+        # Already inside the margin (noisy or newly mapped points came to a robot beside a
+        # wall): every action, standing still too, violates at once, and stopping would
+        # freeze the robot for good. Escape (step 6, beyond the paper): actions no faster
+        # than escape_speed that never come closer than now and are out of the margin by
+        # the end of the window are not static violations. Slow, because inside the margin
+        # the distance grid's half-cell slack is used up (an escape at any speed swept a
+        # robot into a block's corner at 0.9 m/s); out by the end, because an escape that may
+        # slide along the margin grazed blocks (at 0.08 m/s).
+        escape = (
+            (actions[:, 0] <= params.escape_speed + 1e-9)
+            & np.all(d_s >= d_here, axis=1)
+            & (d_s[:, -1] >= limit)
+        )
+        bad_s[escape] = False
     # People within t_d_th.
     people_window = times <= th.t_d_th + 1e-9
     bad_d = np.zeros(xy.shape[:2], bool)
