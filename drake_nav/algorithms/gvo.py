@@ -10,7 +10,9 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
 3. robot poses along each action's arc at steps dt (eq. 7-8, exact straight line for w -> 0;
    :func:`drake_nav.algorithms.kinematics.arc_poses`);
 4. :func:`static_distances` — D_s(t): distance from the robot's centre to the static points
-   within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``);
+   within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``); a robot
+   already inside the static margin gets a fan of slow escape arcs, and the slow actions that
+   never come closer and end out of the margin are not violations (beyond the paper);
 5. :func:`person_density` — f_d(t) = exp(-1/2 delta^T Sigma(t)^-1 delta) for each track, with
    mean ``mu_p + mu_v t`` and the paper's ``Sigma(t) = Sigma_p + t^2 Sigma_v`` (or the full
    constant-velocity propagation with the cross-covariance), delta the robot-person offset
