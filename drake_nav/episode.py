@@ -174,6 +174,8 @@ class _EventLog:
             if diag.mode in ("stop", "invalid"):
                 kind = (diag.mode, " ".join(diag.reason.split()[:2]))
                 self._note(t, "gvo", kind, f"{diag.mode}: {diag.reason}")
+            elif diag.reason.startswith("escape"):
+                self._note(t, "gvo", "escape", diag.reason)
             elif diag.mode in ("follow", "avoid") and self._last.get("gvo") not in (None, "go"):
                 self._note(t, "gvo", "go", f"moving again ({diag.mode})")
 

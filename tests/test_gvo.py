@@ -103,6 +103,7 @@ def test_inside_the_margin_beside_a_wall_escapes_instead_of_freezing():
     assert standing(dc.replace(GP, escape_speed=None)).mode == "stop"
     d = standing(GP)
     assert d.mode == "avoid" and d.accepted.any() and d.command[0] > 0.0
+    assert d.reason.startswith("escape: 0.1") and "inside the 0.23 m margin" in d.reason
     t = np.linspace(0, derived_thresholds(GP, PL).t_s_th, 50)
     # Every accepted action is slow, never nears the wall (up to the 5 cm distance grid), and
     # ends out of the margin (less the grid's half diagonal).

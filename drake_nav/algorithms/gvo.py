@@ -35,8 +35,11 @@ from scipy import ndimage
 from drake_nav.algorithms.kinematics import arc_poses
 
 __all__ = [
+    "ESCAPE_FAN",
     "GVODecision",
+    "StaticDistanceField",
     "Thresholds",
+    "action_box",
     "derived_thresholds",
     "first_violation",
     "gvo_decide",
@@ -45,6 +48,10 @@ __all__ = [
     "sample_actions",
     "static_distances",
 ]
+
+
+#: Slow arcs (yaw rates across the window) added for the escape from the static margin.
+ESCAPE_FAN = 41
 
 
 @dc.dataclass(frozen=True)
@@ -79,6 +86,11 @@ def derived_thresholds(params, platform) -> Thresholds:
     return Thresholds(float(t_s), float(t_d), float(min(t_c, 0.99 * t_d)), float(dis))
 
 
+def action_box(platform, window=None) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((v_lo, v_hi), (w_lo, w_hi)): the acceleration window if given, else the platform's box."""
+    return window or ((platform.v_min, platform.v_max), (-platform.w_max, platform.w_max))
+
+
 def sample_actions(u_star, platform, n: int, window=None) -> np.ndarray:
     """(N, 2) actions: a grid of about n (v, w) plus u* (first) and (0, 0) (second).
 
@@ -86,10 +98,7 @@ def sample_actions(u_star, platform, n: int, window=None) -> np.ndarray:
     axis: turning is what avoids). ``window`` = ((v_lo, v_hi), (w_lo, w_hi)) restricts it
     (the acceleration window), else the platform's box.
     """
-    (v_lo, v_hi), (w_lo, w_hi) = window or (
-        (platform.v_min, platform.v_max),
-        (-platform.w_max, platform.w_max),
-    )
+    (v_lo, v_hi), (w_lo, w_hi) = action_box(platform, window)
     n_v = max(round(np.sqrt(n / 4.0)), 2)
     n_w = max(int(np.ceil(n / n_v)), 2)
     V, W = np.meshgrid(np.linspace(v_lo, v_hi, n_v), np.linspace(w_lo, w_hi, n_w))
@@ -102,6 +111,46 @@ def sample_actions(u_star, platform, n: int, window=None) -> np.ndarray:
     return np.vstack([u, [0.0, 0.0], grid])
 
 
+class StaticDistanceField:
+    """Distance (m) to the nearest static point, on a local grid built once per decision.
+
+    The points within ``extent`` of ``centre`` are rasterised into a grid of ``resolution``
+    and a Euclidean distance transform gives every cell's distance; a position reads its cell
+    (minus the half diagonal of a cell, so never more than the true distance). Positions off
+    the grid, or with no points, read inf (farther than any of its points can reach).
+    """
+
+    def __init__(self, points, centre, extent: float, resolution: float = 0.05) -> None:
+        pts = np.asarray(points, float).reshape(-1, 2)
+        centre = np.asarray(centre, float)
+        pts = pts[np.sum((pts - centre) ** 2, axis=1) <= extent**2]
+        self.resolution = resolution
+        self.dist = None
+        if len(pts) == 0:
+            return
+        half = extent + 0.5
+        self.origin = centre - half
+        size = int(np.ceil(2 * half / resolution))
+        occ = np.zeros((size, size), bool)
+        ij = np.floor((pts - self.origin) / resolution).astype(int)
+        ok = np.all((ij >= 0) & (ij < size), axis=1)
+        occ[ij[ok, 1], ij[ok, 0]] = True
+        self.dist = ndimage.distance_transform_edt(~occ) * resolution
+
+    def __call__(self, positions: np.ndarray) -> np.ndarray:
+        """(...,) distances of positions (..., 2)."""
+        pos = np.asarray(positions, float)
+        out = np.full(pos.shape[:-1], np.inf)
+        if self.dist is None:
+            return out
+        size = self.dist.shape[0]
+        q = np.floor((pos - self.origin) / self.resolution).astype(int)
+        inside = np.all((q >= 0) & (q < size), axis=-1)
+        qi = q[inside]
+        out[inside] = np.maximum(self.dist[qi[:, 1], qi[:, 0]] - 0.71 * self.resolution, 0.0)
+        return out
+
+
 def static_distances(
     positions: np.ndarray,
     points: np.ndarray,
@@ -109,34 +158,9 @@ def static_distances(
     extent: float,
     resolution: float = 0.05,
 ) -> np.ndarray:
-    """Distance (m) from each position (..., 2) to the nearest static point.
-
-    The points within ``extent`` of ``centre`` are rasterised into a local grid and a
-    Euclidean distance transform gives every cell's distance; positions read their cell
-    (minus the half diagonal of a cell, so never more than the true distance). With no points,
-    inf.
-    """
-    pos = np.asarray(positions, float)
-    pts = np.asarray(points, float).reshape(-1, 2)
-    near = np.sum((pts - centre) ** 2, axis=1) <= extent**2
-    pts = pts[near]
-    if len(pts) == 0:
-        return np.full(pos.shape[:-1], np.inf)
-    half = extent + 0.5
-    origin = np.asarray(centre, float) - half
-    size = int(np.ceil(2 * half / resolution))
-    occ = np.zeros((size, size), bool)
-    ij = np.floor((pts - origin) / resolution).astype(int)
-    ok = np.all((ij >= 0) & (ij < size), axis=1)
-    occ[ij[ok, 1], ij[ok, 0]] = True
-    dist = ndimage.distance_transform_edt(~occ) * resolution
-    q = np.floor((pos - origin) / resolution).astype(int)
-    inside = np.all((q >= 0) & (q < size), axis=-1)
-    out = np.full(pos.shape[:-1], np.inf)
-    qi = q[inside]
-    out[inside] = np.maximum(dist[qi[:, 1], qi[:, 0]] - 0.71 * resolution, 0.0)
-    # Beyond the local grid: farther than any of its points can reach.
-    return out
+    """Distance (m) from each position (..., 2) to the nearest static point (one-shot
+    :class:`StaticDistanceField`)."""
+    return StaticDistanceField(points, centre, extent, resolution)(positions)
 
 
 def person_density(
@@ -272,23 +296,21 @@ def gvo_decide(
     actions = sample_actions(u_star, platform, params.n_actions, window)
     here = np.asarray(pose[:2], float)
     limit = platform.robot_radius + params.static_margin
-    d_here = float(static_distances(here[None], pts, here, th.dis_sta)[0])
+    field = StaticDistanceField(pts, here, th.dis_sta)
+    d_here = float(field(here[None])[0])
     inside = d_here < limit and params.escape_speed is not None
     if inside:
         # Inside the static margin: add a fan of slow arcs to escape along (below).
-        (v_lo, v_hi), (w_lo, w_hi) = window or (
-            (0.0, platform.v_max),
-            (-platform.w_max, platform.w_max),
-        )
+        (v_lo, v_hi), (w_lo, w_hi) = action_box(platform, window)
         v_esc = min(params.escape_speed, v_hi)
         if v_esc > max(v_lo, 0.0):
-            fan = np.column_stack([np.full(41, v_esc), np.linspace(w_lo, w_hi, 41)])
-            actions = np.vstack([actions, fan])
+            w_fan = np.linspace(w_lo, w_hi, ESCAPE_FAN)
+            actions = np.vstack([actions, np.column_stack([np.full(ESCAPE_FAN, v_esc), w_fan])])
     poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
     xy = poses[..., :2]  # (A, K, 2)
     # Static obstacles within t_s_th.
     static_window = times <= th.t_s_th + 1e-9
-    d_s = static_distances(xy[:, static_window], pts, here, th.dis_sta)
+    d_s = field(xy[:, static_window])
     bad_s = np.zeros(xy.shape[:2], bool)
     bad_s[:, static_window] = d_s < limit
     if inside:
@@ -306,6 +328,8 @@ def gvo_decide(
             & (d_s[:, -1] >= limit)
         )
         bad_s[escape] = False
+    else:
+        escape = np.zeros(len(actions), bool)
     # People within t_d_th.
     people_window = times <= th.t_d_th + 1e-9
     bad_d = np.zeros(xy.shape[:2], bool)
@@ -341,7 +365,12 @@ def gvo_decide(
         )
         cost[~accepted] = np.inf
         k = int(np.argmin(cost))
-        return GVODecision(actions[k].copy(), "avoid", "", actions, accepted, t_min, t_min[k])
+        reason = (
+            f"escape: {d_here:.2f} m from static points, inside the {limit:.2f} m margin"
+            if escape[k]
+            else ""
+        )
+        return GVODecision(actions[k].copy(), "avoid", reason, actions, accepted, t_min, t_min[k])
     k = int(np.argmax(t_min))
     if t_min[k] < th.t_c_th:
         return GVODecision(
