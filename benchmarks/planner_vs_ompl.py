@@ -1,7 +1,7 @@
 """drake_nav's RRT* (paper Algorithm 1) against OMPL's InformedRRTstar, side by side.
 
     pip install '.[bench]'        # OMPL (the `ompl` wheel on PyPI)
-    python benchmarks/planner_vs_ompl.py [--maps 5] [--ompl-time 0.25]
+    python benchmarks/planner_vs_ompl.py [--maps 10] [--seeds 5] [--ompl-time 0.25] [--ompl-runs 5]
 
 Maps: 10 x 10 m, 15 random boxes, no walls, start (0.5, 0.5), goal (9.5, 9.5); clearance 0.3 m
 (drake_nav: robot radius 0.2 + margin 0.1), range / largest edge 0.6 m. OMPL's state validity
@@ -9,6 +9,14 @@ is the exact clearance to the boxes; drake_nav plans on a 5 cm grid of them. Bot
 checked against the exact boxes every 1 cm. Prints per map: time to first path, total planning
 time, raw and smoothed lengths, clearance violations, max curvature; then the ratios to the
 targets (total <= 250 ms, smoothed length <= 1.03 x OMPL's after --ompl-time seconds).
+
+OMPL's length after a fixed time is a random variable (its sampler, and how many samples the
+time buys): on one map it ranged 13.4-16.9 m between runs. The reference is therefore the
+median of --ompl-runs runs per map (OMPL's global seed is set once, to 1; a time budget still
+leaves the runs machine-dependent), printed with their range. drake_nav is run with --seeds
+planner seeds per map (deterministic per seed): its median lengths and times are printed, and
+its slowest run is the one held to the time target (medians over the seeds that found a path;
+a seed that failed is listed).
 """
 
 import argparse
@@ -132,15 +140,16 @@ def run_ompl(scenario, budget_s: float):
     planner.setRange(0.6)
     ss.setPlanner(planner)
     ss.setup()
-    # Time to a first solution (stop at the first exact one), then the rest of the budget.
+    # Time to a first solution: OMPL's RRT* reports a solution only when solve() returns, so
+    # it is run in 2 ms slices (the tree carries over between calls) until one is exact; then
+    # the rest of the budget in one call.
     t0 = time.perf_counter()
-    pdef = ss.getProblemDefinition()
-    until_first = ob.plannerOrTerminationCondition(
-        ob.timedPlannerTerminationCondition(budget_s),
-        ob.exactSolnPlannerTerminationCondition(pdef),
-    )
-    ss.solve(until_first)
-    first = time.perf_counter() - t0 if ss.haveExactSolutionPath() else None
+    first = None
+    while time.perf_counter() - t0 < budget_s - 0.002:
+        ss.solve(0.002)
+        if ss.haveExactSolutionPath():
+            first = time.perf_counter() - t0
+            break
     remaining = budget_s - (time.perf_counter() - t0)
     if remaining > 0:
         ss.solve(remaining)
@@ -163,39 +172,76 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", type=int, default=10)
     parser.add_argument("--ompl-time", type=float, default=0.25, help="s given to OMPL")
+    parser.add_argument("--seeds", type=int, default=5, help="drake_nav planner seeds per map")
+    parser.add_argument(
+        "--ompl-runs", type=int, default=5, help="OMPL runs per map (the median is the reference)"
+    )
     args = parser.parse_args()
     try:
-        import ompl  # noqa: F401
+        from ompl import util as ou
     except ImportError:
         raise SystemExit("OMPL is not installed: pip install '.[bench]'") from None
+    ou.RNG.setSeed(1)
     print(
-        f"{'map':>4} | {'ours first ms':>13} {'total ms':>8} {'raw m':>6} {'smooth m':>8} "
-        f"{'viol':>4} {'kappa':>5} | {'OMPL first ms':>13} {'length m':>8} {'viol':>4} | "
+        f"{'map':>4} | {'ours first ms':>13} {'total ms':>8} {'max ms':>6} {'raw m':>6} "
+        f"{'smooth m':>8} "
+        f"{'viol':>4} {'kappa':>5} | {'OMPL first ms':>13} {'median m':>8} {'range m':>11} "
+        f"{'viol':>4} | "
         f"{'ratio':>5}"
     )
-    ratios, totals = [], []
+    ratios, totals, failures = [], [], []
     for k in range(args.maps):
         scenario = random_map(k)
-        ours = run_ours(scenario, k)
-        theirs = run_ompl(scenario, args.ompl_time)
-        if ours["status"] != "ok" or theirs["status"] != "ok":
-            print(f"{k:>4} | ours {ours['status']}, OMPL {theirs['status']}")
+        runs_ours = [run_ours(scenario, seed) for seed in range(args.seeds)]
+        failed = [seed for seed, r in enumerate(runs_ours) if r["status"] != "ok"]
+        failures += [(k, seed, runs_ours[seed]["status"]) for seed in failed]
+        mine = [r for r in runs_ours if r["status"] == "ok"]
+        if not mine:
+            print(f"{k:>4} | ours failed on every seed: {runs_ours[0]['status']}")
             continue
+        ours = {
+            key: float(np.median([r[key] for r in mine])) for key in ("first", "raw", "smooth")
+        }
+        ours["total"] = max(r["total"] for r in runs_ours)
+        ours["total_median"] = float(np.median([r["total"] for r in mine]))
+        ours["violations"] = sum(r["violations"] for r in mine)
+        ours["curvature"] = max(r["curvature"] for r in mine)
+        runs = [run_ompl(scenario, args.ompl_time) for _ in range(args.ompl_runs)]
+        solved = [r for r in runs if r["status"] == "ok"]
+        if not solved:
+            print(f"{k:>4} | OMPL solved 0/{len(runs)}")
+            continue
+        lengths = [r["length"] for r in solved]
+        firsts = [r["first"] for r in solved if r["first"] is not None]
+        theirs = dict(
+            length=float(np.median(lengths)),
+            first=float(np.median(firsts)) if firsts else None,
+            violations=sum(r["violations"] for r in solved),
+            span=f"{min(lengths):.2f}-{max(lengths):.2f}",
+        )
         ratio = ours["smooth"] / theirs["length"]
         ratios.append(ratio)
         totals.append(ours["total"])
         print(
-            f"{k:>4} | {ours['first'] * 1e3:13.1f} {ours['total'] * 1e3:8.1f} "
-            f"{ours['raw']:6.2f} {ours['smooth']:8.2f} {ours['violations']:4d} "
+            f"{k:>4} | {ours['first'] * 1e3:13.1f} {ours['total_median'] * 1e3:8.1f} "
+            f"{ours['total'] * 1e3:6.0f} {ours['raw']:6.2f} {ours['smooth']:8.2f} "
+            f"{ours['violations']:4d} "
             f"{ours['curvature']:5.2f} | {(theirs['first'] or np.nan) * 1e3:13.1f} "
-            f"{theirs['length']:8.2f} {theirs['violations']:4d} | {ratio:5.3f}"
+            f"{theirs['length']:8.2f} {theirs['span']:>11} {theirs['violations']:4d} | "
+            f"{ratio:5.3f}" + (f"  (ours failed on seeds {failed})" if failed else "")
         )
     if ratios:
         print(
-            f"total planning: max {max(totals) * 1e3:.0f} ms (target <= 250 ms, ratio "
+            f"total planning: max {max(totals) * 1e3:.0f} ms over every seed (target <= 250 ms, "
+            f"ratio "
             f"{max(totals) / 0.25:.2f}); smoothed / OMPL length: mean {np.mean(ratios):.3f}, "
             f"max {max(ratios):.3f} (target <= 1.03)"
         )
+    runs = args.maps * args.seeds
+    print(
+        f"ours: {len(failures)} of {runs} runs failed"
+        + "".join(f"; map {k} seed {seed}: {status}" for k, seed, status in failures)
+    )
 
 
 if __name__ == "__main__":

@@ -169,6 +169,30 @@ class _EventLog:
                 self._note(t, "planner", path.status, f"{path.status}: {path.reason}")
             elif path.status == "ok" and self._last.get("planner") not in (None, "ok"):
                 self._note(t, "planner", "ok", "planned a path again")
+            stats = self._eval(nav.planner, "planner_stats")
+            if stats.plans and stats.reasons[-1] == "berth":
+                self._note(
+                    t,
+                    "planner berth",
+                    stats.plans,
+                    "replanned: a standing person was mapped within the berth of the path",
+                )
+            elif stats.plans and not stats.berths[-1] and path.status == "ok":
+                self._note(
+                    t,
+                    "planner berth",
+                    stats.plans,
+                    f"no path keeps the standing berth from standing people: planned without it"
+                    f" (replan: {stats.reasons[-1]})",
+                )
+            if stats.plans and stats.turns[-1]:
+                self._note(
+                    t,
+                    "planner turn",
+                    stats.plans,
+                    "no path leaves within the turn limit of the robot's heading: planned with a"
+                    " turn in place at the start",
+                )
         if nav.gvo is not None:
             diag = self._eval(nav.gvo, "diagnostics")
             if diag.mode in ("stop", "invalid"):

@@ -214,6 +214,9 @@ class StaticMap:
         log_odds: (H, W), occupancy log-odds per cell (0: unknown).
         occupied_threshold: cells with log-odds above this are occupied.
         t: s, time of the last scan merged.
+        owners: (H, W) int, per cell the id of the tracked person who stood still long enough
+            for its returns to mark the cell (-1: none, a fixed obstacle), or None (no
+            person is known to have marked any cell).
     """
 
     origin: np.ndarray
@@ -221,6 +224,7 @@ class StaticMap:
     log_odds: np.ndarray
     occupied_threshold: float = 0.5
     t: float = 0.0
+    owners: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         c = "StaticMap"
@@ -236,10 +240,19 @@ class StaticMap:
             raise MessageError(f"{c}.occupied_threshold: must be finite")
         object.__setattr__(self, "occupied_threshold", thr)
         object.__setattr__(self, "t", _check_time(c, self.t))
+        if self.owners is not None:
+            owners = _array("owners", c, self.owners, np.int64, grid.shape, True)
+            object.__setattr__(self, "owners", owners)
 
     @property
     def shape(self) -> tuple[int, int]:
         return self.log_odds.shape  # type: ignore[return-value]
+
+    def person_occupied(self) -> np.ndarray:
+        """(H, W) bool: the occupied cells a standing person's returns marked (they may move)."""
+        if self.owners is None:
+            return np.zeros(self.shape, bool)
+        return self.occupied() & (self.owners >= 0)
 
     def occupied(self) -> np.ndarray:
         """(H, W) bool occupancy."""

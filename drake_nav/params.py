@@ -187,6 +187,9 @@ class PlannerParams(_Validated):
     max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's node budget
     path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, spacing of the resampled spline
     replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
+    # m, extra clearance the path keeps from cells a standing person marked (people who stand
+    # may walk off; 0: off; dropped where no path keeps it; see the README's RRTStarPlanner)
+    standing_berth: float = num(0.0, ge=0.0, le=5.0)
     seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:

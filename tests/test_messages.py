@@ -123,3 +123,16 @@ def test_path_status_and_arc_length():
         Path(x=[0.0], y=[0.0], theta=[0.0], curvature=[0.0], s=[0.0])
     with pytest.raises(MessageError, match="start at 0 and be non-decreasing"):
         Path(x=s, y=s, theta=s, curvature=s, s=s[::-1])
+
+
+def test_static_map_owners_mark_the_cells_a_standing_person_marked():
+    grid = np.full((4, 6), -1.0)
+    grid[1, 2] = grid[2, 4] = 2.0
+    owners = np.full((4, 6), -1)
+    owners[2, 4] = 7  # a person's return marked this one; (1, 2) is a fixed obstacle
+    owners[0, 0] = 3  # owned but no longer occupied (freed): not a person cell
+    m = StaticMap([0.0, 0.0], 0.5, grid, owners=owners)
+    assert np.argwhere(m.person_occupied()).tolist() == [[2, 4]]
+    assert not StaticMap([0.0, 0.0], 0.5, grid).person_occupied().any()
+    with pytest.raises(MessageError, match=r"owners: expected shape \(4, 6\)"):
+        StaticMap([0.0, 0.0], 0.5, grid, owners=np.full((4, 5), -1))

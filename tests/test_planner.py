@@ -1,5 +1,6 @@
 """RRTStarPlanner (paper Algorithm 1): geometry judged against the exact obstacles."""
 
+import dataclasses as dc
 import json
 import time
 
@@ -327,3 +328,234 @@ def test_a_route_too_tight_to_smooth_falls_back_to_the_first_pass():
     )
     assert np.min(static_distance(s, fine)) > 0.3
     assert np.max(np.abs(sm["curvature"])) <= np.pi / 0.8
+
+
+def test_goal_samples_land_on_the_goal_instead_of_circling_it():
+    """A tree whose nodes near the goal point elsewhere must still reach it.
+
+    Empty room, a goal 0.5 m to the robot's left (90 degrees off its yaw: beyond the 60 degree
+    turn limit of a direct edge), a tenth of the samples at the goal (the first pass's bias).
+    Steering every goal sample by the turn limit spirals nodes in around the goal, each
+    pointing elsewhere (36 nodes within 5 cm of it in one of these trees before the fix); the
+    tree must instead reach the goal, by a path whose every turn is under the limit.
+    """
+    from drake_nav.algorithms.rrt_star import rrt_star
+
+    cmap = ClearanceMap.from_occupancy(np.zeros((80, 80), bool), np.array([-2.0, -2.0]), 0.05)
+    goal = np.array([0.0, 0.5])
+    angle_th = np.deg2rad(60.0)
+    reached = 0
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+
+        def sampler(n, rng=rng):
+            pts = rng.uniform(-1.5, 1.5, (n, 2))
+            pts[rng.uniform(size=n) < 0.1] = goal
+            return pts
+
+        tree, g = rrt_star(
+            np.array([0.0, 0.0, 0.0]),
+            goal,
+            cmap,
+            sampler,
+            400,
+            max_edge=0.6,
+            dis_th=0.3,
+            angle_th=angle_th,
+        )
+        if g < 0:
+            continue
+        reached += 1
+        path = tree.path_to(g)
+        np.testing.assert_allclose(path[-1], goal)
+        headings = np.arctan2(*np.diff(path, axis=0).T[::-1])
+        turns = wrap_angle(np.diff(np.concatenate([[0.0], headings])))
+        assert np.max(np.abs(turns)) < angle_th
+        # No pile of nodes on top of one another around the goal.
+        near_goal = np.linalg.norm(tree.nodes[: tree.n] - goal, axis=1) < 0.05
+        assert np.sum(near_goal) <= 3
+    assert reached == 10
+
+
+# --- the standing berth ----------------------------------------------------------------------
+
+
+def test_berth_keeps_movable_cells_farther_by_exactly_the_berth():
+    """min(d_fixed, d_person - berth), against the distances to the two discs' centres."""
+    res, origin = 0.05, np.array([-1.0, -2.0])
+    xs = origin[0] + (np.arange(120) + 0.5) * res
+    ys = origin[1] + (np.arange(80) + 0.5) * res
+    X, Y = np.meshgrid(xs, ys)
+    fixed = np.hypot(X - 0.0, Y) <= 0.2
+    person = np.hypot(X - 3.0, Y) <= 0.2
+    plain = ClearanceMap.from_occupancy(fixed | person, origin, res)
+    dut = plain.with_berth(person, 0.7)
+    p = np.column_stack([np.linspace(0.5, 2.6, 30), np.full(30, 1.0)])
+    to_fixed = np.hypot(p[:, 0], p[:, 1]) - 0.2
+    to_person = np.hypot(p[:, 0] - 3.0, p[:, 1]) - 0.2
+    expected = np.maximum(np.minimum(to_fixed, to_person - 0.7), 0.0)
+    # Conservative by the grid: never more than the truth, at most ~2 cells less.
+    got = dut.clearance(p)
+    assert np.all(got <= expected + 1e-9)
+    assert np.all(got >= expected - 2.5 * res)
+    # No movable cell, or no berth: the map itself.
+    assert plain.with_berth(np.zeros_like(person), 0.7) is plain
+    assert plain.with_berth(person, 0.0) is plain
+    with pytest.raises(ValueError, match=r"movable: shape \(80, 119\) differs"):
+        plain.with_berth(person[:, :-1], 0.7)
+
+
+def _person_cells(cmap, centre, radius=0.25):
+    X, Y = np.meshgrid(
+        cmap.origin[0] + (np.arange(cmap.distance.shape[1]) + 0.5) * 0.05,
+        cmap.origin[1] + (np.arange(cmap.distance.shape[0]) + 0.5) * 0.05,
+    )
+    return np.hypot(X - centre[0], Y - centre[1]) < radius
+
+
+def _with_person(scenario, centre, t, owned=True) -> StaticMap:
+    base = map_of(scenario, lambda cmap: _person_cells(cmap, centre))
+    cmap = rasterize(lambda p: static_distance(scenario, p), scenario.world.bounds, 0.05, 1.0)
+    owners = np.where(_person_cells(cmap, centre), 5, -1) if owned else None
+    return StaticMap(base.origin, 0.05, base.log_odds, 0.5, t=t, owners=owners)
+
+
+def _distance_to(path: Path, centre) -> float:
+    return float(np.min(np.hypot(np.asarray(path.x) - centre[0], np.asarray(path.y) - centre[1])))
+
+
+def test_planner_keeps_the_berth_from_a_standing_person_and_replans_for_one():
+    """A person stands 0.8 m (centre) beside the straight way. Mapped as a fixed obstacle
+    (no owner), the path passes it by ~dis_th; mapped by a standing person's returns, the
+    path keeps dis_th + standing_berth from its surface; a person mapped beside a path
+    already planned makes a replan (reason "berth")."""
+    s = load_scenario("empty_room")
+    person = (5.0, 4.8)
+    berth = 1.0
+    params = dc.replace(P.planner, standing_berth=berth)
+    surface = 0.25
+
+    def plan(static_map):
+        dut = RRTStarPlanner(params, 0.177, KAPPA, 1 / 15, seed=0)
+        context = dut.CreateDefaultContext()
+        dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
+        dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+        dut.GetInputPort("static_map").FixValue(context, static_map)
+        sim = Simulator(dut, context)
+        sim.AdvanceTo(0.01)
+        return dut, context, sim
+
+    dut, context, _ = plan(_with_person(s, person, 0.0, owned=False))
+    fixed = dut.GetOutputPort("path").Eval(context)
+    assert fixed.status == "ok"
+    assert _distance_to(fixed, person) - surface < DIS_TH + 0.5  # no berth for a fixed post
+
+    dut, context, _ = plan(_with_person(s, person, 0.0))
+    kept = dut.GetOutputPort("path").Eval(context)
+    off = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15, seed=0)  # the default: no berth
+    assert P.planner.standing_berth == 0.0
+    off_context = off.CreateDefaultContext()
+    off.GetInputPort("robot_pose").FixValue(off_context, np.array(s.robot.start))
+    off.GetInputPort("goal").FixValue(off_context, np.array(s.robot.goal))
+    off.GetInputPort("static_map").FixValue(off_context, _with_person(s, person, 0.0))
+    Simulator(off, off_context).AdvanceTo(0.01)
+    unkept = off.GetOutputPort("path").Eval(off_context)
+    assert _distance_to(unkept, person) - surface < DIS_TH + 0.5
+    assert kept.status == "ok"
+    assert _distance_to(kept, person) - surface > DIS_TH + berth - 0.1
+    assert dut.GetOutputPort("planner_stats").Eval(context).berths == (True,)
+
+    dut, context, sim = plan(map_of(s))  # nobody there yet: straight
+    straight = dut.GetOutputPort("path").Eval(context)
+    assert abs(np.interp(5.0, straight.x, straight.y) - 4.0) < 0.1
+    dut.GetInputPort("static_map").FixValue(context, _with_person(s, person, 0.5))
+    sim.AdvanceTo(0.6)
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    assert stats.reasons == ("first", "berth")
+    replanned = dut.GetOutputPort("path").Eval(context)
+    assert _distance_to(replanned, person) - surface > DIS_TH + berth - 0.1
+
+
+def test_planner_drops_the_berth_where_no_path_keeps_it():
+    """A goal 0.7 m from a standing person lies inside the berth: the plan is made without
+    it (and said so in the stats), never a failure; its replan checks do not keep asking."""
+    s = load_scenario("empty_room")
+    person = (9.0, 4.7)
+    params = dc.replace(P.planner, standing_berth=1.0)
+    dut = RRTStarPlanner(params, 0.177, KAPPA, 1 / 15, seed=0)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
+    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+    dut.GetInputPort("static_map").FixValue(context, _with_person(s, person, 0.0))
+    sim = Simulator(dut, context)
+    sim.AdvanceTo(0.01)
+    path = dut.GetOutputPort("path").Eval(context)
+    assert path.status == "ok", path.reason
+    np.testing.assert_allclose([path.x[-1], path.y[-1]], s.robot.goal, atol=1e-9)
+    assert _distance_to(path, person) - 0.25 > 0.177  # the plain clearance still holds
+    sim.AdvanceTo(0.5)
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    assert stats.berths == (False,) and stats.plans == 1
+
+
+def test_a_robot_facing_a_wall_turns_in_place_where_no_path_leaves_ahead():
+    """At rest at the end of a dead-end pocket 0.8 m wide, facing its end wall 0.4 m ahead,
+    the goal behind. Within the 60 degree turn limit of its heading no edge leaves (no room
+    to turn), so the plan fails as the paper's would; with the first edge free the robot
+    turns in place and every later turn keeps the limit. The system does so on its own and
+    says so in its stats."""
+    s = scenario_from_string(
+        "world: {bounds: [0, 0, 6, 4], walls: true, boxes: ["
+        "{center: [3.7, 2.0], size: [0.2, 1.2]},"
+        " {center: [2.8, 1.55], size: [1.6, 0.1]}, {center: [2.8, 2.45], size: [1.6, 0.1]}]}\n"
+        "robot: {start: [3.2, 2.0, 0.0], goal: [1.0, 2.0]}\n"
+    )
+    cmap = rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05, 0.5)
+    pose = np.array([3.2, 2.0, 0.0])
+    kwargs = dict(robot_radius=0.177, kappa_max=KAPPA, bounds=np.array(s.world.bounds))
+    angle_th = np.deg2rad(P.planner.angle_th_deg)
+    plain = [
+        plan_path(pose, s.robot.goal, cmap, P.planner, rng=rng_for(k, "planner", 0), **kwargs)
+        for k in range(8)
+    ]
+    # (A tree may still turn round on edges of a few cm, each under the limit: rarely.)
+    assert sum(r.status == "ok" for r in plain) <= 2
+    for k in range(8):
+        r = plan_path(
+            pose,
+            s.robot.goal,
+            cmap,
+            P.planner,
+            rng=rng_for(k, "planner", 0),
+            turn_in_place=True,
+            **kwargs,
+        )
+        assert r.status == "ok", r.reason
+        headings = np.arctan2(*np.diff(r.raw, axis=0).T[::-1])
+        assert np.all(np.abs(wrap_angle(np.diff(headings))) < angle_th)
+        sm = r.smooth
+        xy = np.column_stack([sm["x"], sm["y"]])
+        assert np.min(static_distance(s, xy)) > 0.177
+        np.testing.assert_allclose(xy[-1], s.robot.goal, atol=1e-9)
+
+    # The system, with a seed whose plain plan on its map fails.
+    static_map = map_of(s)
+    grid = ClearanceMap.from_occupancy(static_map.occupied(), static_map.origin, 0.05)
+    first = plan_path(
+        pose,
+        s.robot.goal,
+        grid,
+        P.planner,
+        robot_radius=0.177,
+        kappa_max=KAPPA,
+        rng=rng_for(1, "planner", 0),
+    )
+    assert first.status == "no_path"
+    dut = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15, seed=1)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, pose)
+    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+    dut.GetInputPort("static_map").FixValue(context, static_map)
+    Simulator(dut, context).AdvanceTo(0.01)
+    assert dut.GetOutputPort("path").Eval(context).status == "ok"
+    assert dut.GetOutputPort("planner_stats").Eval(context).turns == (True,)

@@ -71,6 +71,23 @@ class ClearanceMap:
             dist = ndimage.distance_transform_edt(~occ) * resolution
         return cls(np.asarray(origin, float), float(resolution), dist)
 
+    def with_berth(self, movable: np.ndarray, berth: float) -> "ClearanceMap":
+        """This map with the occupied cells in ``movable`` kept ``berth`` (m) farther away.
+
+        The distance becomes ``min(d, d_movable - berth)``: a minimum of distances shifted by
+        constants, still 1-Lipschitz, so every clearance check of the planner holds as is, and
+        a threshold dis_th on it keeps dis_th + berth from those cells.
+        """
+        movable = np.asarray(movable, bool)
+        if movable.shape != self.distance.shape:
+            raise ValueError(
+                f"movable: shape {movable.shape} differs from the map's {self.distance.shape}"
+            )
+        if berth <= 0.0 or not movable.any():
+            return self
+        d_movable = ndimage.distance_transform_edt(~movable) * self.resolution
+        return dc.replace(self, distance=np.minimum(self.distance, d_movable - berth))
+
     def clearance(self, points: np.ndarray) -> np.ndarray:
         p = np.atleast_2d(np.asarray(points, float))
         ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
@@ -228,6 +245,7 @@ def rrt_star(
     angle_th: float,
     end_threshold: tuple[float, float] | None = None,
     max_attempts: int | None = None,
+    free_root: bool = False,
 ) -> tuple[Tree, int]:
     """Grow an RRT* tree of ``budget`` nodes from the start pose; connect the goal.
 
@@ -244,6 +262,8 @@ def rrt_star(
         end_threshold: (start, goal) clearance thresholds for the edges that touch them (a
             robot parked near a wall may leave it), default dis_th.
         max_attempts: cap on samples drawn (default 20 x budget): never a hang.
+        free_root: edges out of the root may leave in any direction (the robot, at rest,
+            turns in place first); every other turn keeps angle_th.
 
     Returns:
         the tree and the index of the goal node (-1 if the goal could not be connected).
@@ -270,13 +290,21 @@ def rrt_star(
         # Steer: within max_edge of the nearest node, and (beyond the paper, which moves A only
         # in distance) turned to within the turn limit of that node's heading, so that a tree
         # whose frontier points away from a sample still grows toward it.
-        direction = float(np.arctan2(x_rand[1] - nodes[nearest, 1], x_rand[0] - nodes[nearest, 0]))
-        turn = float(wrap_angle(direction - tree.heading[nearest]))
-        limit = STEER_TURN * angle_th
-        if abs(turn) > limit:
-            direction = float(tree.heading[nearest]) + np.sign(turn) * limit
-        step = min(dn, max_edge)
-        a = nodes[nearest] + step * np.array([np.cos(direction), np.sin(direction)])
+        if dn <= max_edge and x_rand[0] == goal[0] and x_rand[1] == goal[1]:
+            # A goal sample within reach: the goal itself is the new node (any near node that
+            # passes the checks may be its parent). Steering it by the turn limit instead
+            # would spiral nodes in around the goal, each pointing elsewhere, and never land.
+            a = goal
+        else:
+            direction = float(
+                np.arctan2(x_rand[1] - nodes[nearest, 1], x_rand[0] - nodes[nearest, 0])
+            )
+            turn = float(wrap_angle(direction - tree.heading[nearest]))
+            limit = STEER_TURN * angle_th
+            if abs(turn) > limit and not (free_root and nearest == 0):
+                direction = float(tree.heading[nearest]) + np.sign(turn) * limit
+            step = min(dn, max_edge)
+            a = nodes[nearest] + step * np.array([np.cos(direction), np.sin(direction)])
         c_a = cmap.clearance_at(a[0], a[1])
         if c_a <= min(dis_th, th_start, th_goal):
             continue  # the new node itself is too close to an obstacle
@@ -288,6 +316,8 @@ def rrt_star(
         vec = a - nodes[near]
         ang = np.arctan2(vec[:, 1], vec[:, 0])
         ok = _turn_ok(tree.heading[near], ang, angle_th)
+        if free_root:
+            ok |= near == 0
         if not ok.any():
             continue
         cand = near[ok]
@@ -311,20 +341,31 @@ def rrt_star(
     dist = np.linalg.norm(nodes - goal, axis=1)
     near = np.flatnonzero(dist <= max_edge + 1e-9)
     goal_index = -1
+    # A goal-biased sample may already have put a node on the goal (its edge passed every
+    # check): that node is a way to the goal too.
+    on_goal = near[dist[near] <= 1e-9]
+    reached = int(on_goal[np.argmin(tree.cost[on_goal])]) if len(on_goal) else -1
+    near = near[dist[near] > 1e-9]
+    cand = near[:0]
     if len(near):
         vec = goal - nodes[near]
         ang = np.arctan2(vec[:, 1], vec[:, 0])
-        ok = _turn_ok(tree.heading[near], ang, angle_th) & (dist[near] > 1e-9)
+        ok = _turn_ok(tree.heading[near], ang, angle_th)
+        if free_root:
+            ok |= near == 0
         cand, cand_ang = near[ok], ang[ok]
         if len(cand):
             free = cmap.segments_free(nodes[cand], np.repeat(goal[None], len(cand), 0), th_goal)
             cand, cand_ang = cand[free], cand_ang[free]
-        if len(cand):
-            total = tree.cost[cand] + dist[cand]
-            j = int(np.argmin(total))
+    if len(cand):
+        total = tree.cost[cand] + dist[cand]
+        j = int(np.argmin(total))
+        if reached < 0 or total[j] < tree.cost[reached] - 1e-9:
             goal_index = tree.add(
                 goal, int(cand[j]), float(total[j]), float(cand_ang[j]), cmap.clearance_at(*goal)
             )
+    if goal_index < 0:
+        goal_index = reached
     return tree, goal_index
 
 
@@ -391,6 +432,7 @@ def plan_path(
     kappa_max: float,
     rng: np.random.Generator,
     bounds: np.ndarray | None = None,
+    turn_in_place: bool = False,
 ) -> PlanResult:
     """Algorithm 1: a low-density RRT* for c_best, the informed pass, the spline.
 
@@ -403,6 +445,9 @@ def plan_path(
         kappa_max: 1/m, curvature bound of the smoothed path (w_max / v_cruise).
         rng: the planner's random stream.
         bounds: [x_min, y_min, x_max, y_max] sampling is kept within (default: the map's).
+        turn_in_place: the path may leave the start in any direction (a recovery for a robot
+            at rest facing an obstacle: a differential drive turns in place first); the turn
+            limit holds everywhere else.
     """
     start = np.asarray(start_pose[:2], float)
     goal = np.asarray(goal, float)
@@ -433,7 +478,13 @@ def plan_path(
         return dc.replace(
             empty, status="no_path", reason="the goal is not connected to the start in free space"
         )
-    common = dict(max_edge=params.max_edge, dis_th=dis_th, angle_th=angle_th, end_threshold=ends)
+    common = dict(
+        max_edge=params.max_edge,
+        dis_th=dis_th,
+        angle_th=angle_th,
+        end_threshold=ends,
+        free_root=turn_in_place,
+    )
     clock = time.perf_counter()
     trees, used = [], 0
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
@@ -469,7 +520,8 @@ def plan_path(
     # c_best: the first pass's path, shortcut under the same checks (a path obtained, so a
     # valid bound; the tighter it is, the smaller the ellipse).
     first_raw = best[0].path_to(best[1])
-    first_short = shortcut_path(first_raw, float(start_pose[2]), cmap, dis_th, angle_th, ends)
+    yaw = None if turn_in_place else float(start_pose[2])
+    first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
     c_best = float(np.sum(np.linalg.norm(np.diff(first_short, axis=0), axis=1)))
     c_min = float(np.linalg.norm(goal - start))
     # Pass 2: informed, inside the ellipse (foci start and goal) and the map's bounds; the
@@ -491,23 +543,29 @@ def plan_path(
     tree2, g2 = rrt_star(start_pose, goal, cmap, informed, budget, **common)
     trees.append(tree2)
     used += tree2.n
-    raw = first_raw
-    if g2 >= 0 and tree2.cost[g2] <= c_best:
-        raw = tree2.path_to(g2)
-    elif g2 < 0 or tree2.cost[g2] > c_best:
-        raw = first_short if len(first_short) >= 2 else first_raw
     angle = float(np.arctan2(goal[1] - start[1], goal[0] - start[0]))
     ellipse = ((start + goal) / 2.0, a, b, angle)
     # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
     # obstacles at its threshold, and the spline or fillet needs room to round its corners.
-    yaw = float(start_pose[2])
-    short = shortcut_path(raw, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
-    # (tree path it came from, path to smooth): this pass's, then the first pass's (another
-    # route, where this one's corners leave a spline no room).
-    candidates = [(raw, short), (raw, raw)]
-    if raw is not first_raw:
-        roomy = shortcut_path(first_raw, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
-        candidates += [(first_raw, roomy), (first_raw, first_raw)]
+    # Each pass's route is compared after shortcutting (a tree path's zigzag says little about
+    # the route: the informed pass's raw path is often longer than the first pass's shortcut
+    # one through the same gaps, and shorter once shortcut). Candidates, (tree path it came
+    # from, path to smooth): the shorter route first (shortcut with room, without, not at all),
+    # the other where its corners leave a spline no room.
+    routes = []
+    if g2 >= 0:
+        informed_raw = tree2.path_to(g2)
+        routes.append(informed_raw)
+    routes.append(first_raw)
+    groups = []
+    for route in routes:
+        roomy = shortcut_path(route, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
+        tight = shortcut_path(route, yaw, cmap, dis_th, angle_th, ends)
+        length = float(np.sum(np.linalg.norm(np.diff(roomy, axis=0), axis=1)))
+        groups.append((length, [(route, roomy), (route, tight), (route, route)]))
+    groups.sort(key=lambda g: g[0])  # stable: on a tie, the informed pass's
+    candidates = [c for _, group in groups for c in group]
+    raw = candidates[0][0]
     smooth = None
     for origin, candidate in candidates:
         smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
@@ -537,7 +595,7 @@ def plan_path(
 
 def shortcut_path(
     raw: np.ndarray,
-    yaw: float,
+    yaw: float | None,
     cmap: ClearanceMap,
     dis_th: float,
     angle_th: float,
@@ -547,7 +605,8 @@ def shortcut_path(
 
     From each kept node, jump to the farthest later node whose segment keeps the clearance and
     whose turns (into the segment, and out of it toward the next node) stay under angle_th; the
-    first turn is against the robot's yaw. The tree's few hundred nodes leave a zigzag that
+    first turn is against the robot's yaw (None: free, the robot turns in place first). The
+    tree's few hundred nodes leave a zigzag that
     this straightens before the spline (beyond the paper, which smooths the tree's path).
     """
     pts = np.asarray(raw, float)
@@ -562,7 +621,7 @@ def shortcut_path(
         for j in range(last, i + 1, -1):
             v = pts[j] - pts[i]
             ang = float(np.arctan2(v[1], v[0]))
-            if abs(wrap_angle(ang - heading)) >= angle_th:
+            if heading is not None and abs(wrap_angle(ang - heading)) >= angle_th:
                 continue
             if j < last:
                 w = pts[j + 1] - pts[j]

@@ -189,6 +189,7 @@ class LidarClusterer(LeafSystem):
                 result.log_odds,
                 self._params.log_odds_occupied,
                 scan.t,
+                result.owners,
             )
         )
         state.get_mutable_abstract_state(int(self._points)).set_value(result.static_points)

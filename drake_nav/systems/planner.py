@@ -25,8 +25,13 @@ class PlannerStats:
         plans: number of plans made.
         last_ms: wall time of the last plan (ms); reporting only, never used for decisions.
         times_ms: wall time of every plan (ms).
-        reasons: why each plan was made ("first", "goal", "blocked", "strayed", "retry").
+        reasons: why each plan was made ("first", "goal", "blocked", "berth", "strayed",
+            "retry").
         goal: the goal the current path leads to.
+        berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
+            people marked (False: no path did, and it was planned without the berth).
+        turns: per plan, whether its path starts with a turn in place (no path left within
+            the turn limit of the robot's heading).
     """
 
     plans: int = 0
@@ -34,6 +39,8 @@ class PlannerStats:
     times_ms: tuple = ()
     reasons: tuple = ()
     goal: tuple = ()
+    berths: tuple = ()
+    turns: tuple = ()
 
 
 def path_from_plan(result, t: float) -> Path:
@@ -60,6 +67,18 @@ class RRTStarPlanner(LeafSystem):
     within the robot radius + half the clearance margin of the path ahead, when the robot
     strays more than ``replan_deviation`` from the path, or (after a failure) when the map has
     changed. Each plan draws from ``rng_for(seed, "planner", plan number)``.
+
+    Beyond the paper: cells that a standing person's returns marked (the map's ``owners``) are
+    kept ``standing_berth`` farther away than fixed obstacles, since a person who stands may
+    walk off across the path (the farther the path passes, the longer the robot has to see
+    the first step). A path that keeps the berth is checked against it too (a person mapped
+    near it makes a replan, reason ``berth``); where no path keeps it (start or goal inside
+    it, a passage too narrow), the plan is made without it, and checked without it.
+
+    Where no path leaves within the turn limit of the robot's heading (``no_path``, e.g. the
+    robot stopped facing a wall), the plan is made again with the first edge free: the robot
+    turns in place (the follower's speed reference is 0 while the heading error exceeds 90
+    degrees), as a differential drive can; every other turn keeps the limit.
 
     .. pydrake_system::
 
@@ -106,12 +125,24 @@ class RRTStarPlanner(LeafSystem):
         self._path = self.DeclareAbstractState(AbstractValue.Make(Path.failed("none", t=-1.0)))
         self._stats = self.DeclareAbstractState(AbstractValue.Make(PlannerStats()))
         self._map_t = self.DeclareAbstractState(AbstractValue.Make(-1.0))
+        # The cells standing people had marked when the current path was planned.
+        self._planned_people = self.DeclareAbstractState(
+            AbstractValue.Make(np.zeros((0, 0), bool))
+        )
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
         self.DeclareStateOutputPort("path", self._path)
         self.DeclareStateOutputPort("planner_stats", self._stats)
 
     def _why(
-        self, path: Path, stats: PlannerStats, cmap: ClearanceMap, pose, goal, map_t, planned_map_t
+        self,
+        path: Path,
+        stats: PlannerStats,
+        cmap: ClearanceMap,
+        berth_map: ClearanceMap,
+        pose,
+        goal,
+        map_t,
+        planned_map_t,
     ) -> str | None:
         if path.status == "none":
             return "first"
@@ -124,10 +155,12 @@ class RRTStarPlanner(LeafSystem):
         xy = np.column_stack([path.x, path.y])
         d = np.linalg.norm(xy - pose[:2], axis=1)
         ahead = xy[int(np.argmin(d)) :]
-        if len(ahead) and np.min(cmap.clearance(ahead)) < (
-            self._radius + 0.5 * self._params.clearance_margin
-        ):
+        limit = self._radius + 0.5 * self._params.clearance_margin
+        if len(ahead) and np.min(cmap.clearance(ahead)) < limit:
             return "blocked"
+        kept = stats.berths[-1] if stats.berths else True
+        if kept and berth_map is not cmap and np.min(berth_map.clearance(ahead)) < limit:
+            return "berth"
         return None
 
     def _update(self, context: Context, state: State) -> None:
@@ -142,20 +175,43 @@ class RRTStarPlanner(LeafSystem):
         cmap = ClearanceMap.from_occupancy(
             static_map.occupied(), static_map.origin, static_map.resolution
         )
-        reason = self._why(path, stats, cmap, pose, goal, static_map.t, planned_map_t)
-        if reason is None:
-            return
-        rng = rng_for(self._seed, "planner", stats.plans)
-        start = time.perf_counter()
-        result = plan_path(
+        people = static_map.person_occupied()
+        planned_people = context.get_abstract_state(int(self._planned_people)).get_value()
+        # Only people mapped since the plan can make a "berth" replan (the plan kept the berth
+        # from the others, or could not): never a replan at every scan.
+        new_people = people & ~planned_people if planned_people.shape == people.shape else people
+        berth = self._params.standing_berth
+        reason = self._why(
+            path,
+            stats,
+            cmap,
+            cmap.with_berth(new_people, berth),
             pose,
             goal,
-            cmap,
-            self._params,
-            robot_radius=self._radius,
-            kappa_max=self._kappa,
-            rng=rng,
+            static_map.t,
+            planned_map_t,
         )
+        if reason is None:
+            return
+        berth_map = cmap.with_berth(people, berth)
+        start = time.perf_counter()
+        # After a failure, retry on the map as is (no second, berth-keeping search).
+        tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
+        tries += [(cmap, False), (cmap, True)]
+        for grid, turned in tries:
+            result = plan_path(
+                pose,
+                goal,
+                grid,
+                self._params,
+                robot_radius=self._radius,
+                kappa_max=self._kappa,
+                rng=rng_for(self._seed, "planner", stats.plans),
+                turn_in_place=turned,
+            )
+            kept = grid is berth_map
+            if result.status == "ok" or (grid is cmap and result.status != "no_path"):
+                break  # a start or goal in a fixed obstacle: no other search helps
         ms = (time.perf_counter() - start) * 1e3
         state.get_mutable_abstract_state(int(self._path)).set_value(
             path_from_plan(result, context.get_time())
@@ -167,6 +223,8 @@ class RRTStarPlanner(LeafSystem):
                 (*stats.times_ms, ms),
                 (*stats.reasons, reason),
                 tuple(float(g) for g in goal),
+                (*stats.berths, kept),
+                (*stats.turns, turned and result.status == "ok"),
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
