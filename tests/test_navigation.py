@@ -187,3 +187,44 @@ def test_cli_run_out_must_be_a_directory(tmp_path, capsys):
     f.write_text("x")
     assert main(["run", "head_on", "--out", str(f)]) == 2
     assert "exists and is not a directory" in capsys.readouterr().err
+
+
+def test_a_robot_in_a_dead_end_turns_round_and_reaches_the_goal_behind_it():
+    """Diagram: the robot starts at the end of a pocket 0.8 m wide, facing its end wall, the
+    goal behind it. No path leaves within the turn limit of its heading (without the planner's
+    turn in place the episode times out, the planner failing every retry); with it the robot
+    turns round in place and drives out, never touching the pocket (simulator ground truth),
+    and the log says why the path starts with a turn."""
+    s = scenario_from_string(
+        "time_limit: 25.0\n"
+        "world: {bounds: [0, 0, 6, 4], walls: true, boxes: ["
+        "{center: [3.7, 2.0], size: [0.2, 1.2]},"
+        " {center: [2.8, 1.55], size: [1.6, 0.1]}, {center: [2.8, 2.45], size: [1.6, 0.1]}]}\n"
+        "robot: {start: [3.2, 2.0, 0.0], goal: [1.0, 2.0]}\n"
+    )
+    r = run_episode(s, "gvo_rrt", seed=0)
+    assert r.outcome == "success"
+    assert r.min_static_clearance > 0.05
+    assert any(component == "planner turn" for _, component, _ in r.events)
+
+
+def test_the_standing_berth_replans_wide_of_a_standing_person_in_closed_loop():
+    """Diagram, the berth option on (1.0 m): in ``stress_stand_then_walk`` the person (radius
+    0.3 m) stands 0.8 m beside the straight way. Once the perception maps it as a standing
+    person, the planner replans (said in the log) to keep robot radius + margin + berth from
+    its surface, measured against the person's true standing position; seed 4, where the robot
+    without the berth meets the person stepping out, then succeeds."""
+    import dataclasses as dc
+
+    s = load_scenario("stress_stand_then_walk")
+    s.params.planner = dc.replace(s.params.planner, standing_berth=1.0)
+    r = run_episode(s, "gvo_rrt", seed=4)
+    assert r.outcome == "success"
+    assert any(c == "planner berth" and "replanned" in m for _, c, m in r.events)
+    person = np.array(s.pedestrians[0].waypoints[0])
+    _, first_x, first_y = r.paths[0]
+    assert np.min(np.hypot(first_x - person[0], first_y - person[1])) < 1.0  # straight by it
+    t, x, y = r.paths[1]
+    assert t < s.pedestrians[0].start_time - s.pedestrians[0].start_time_jitter  # still standing
+    keep = 0.3 + s.params.platform.robot_radius + s.params.planner.clearance_margin + 1.0
+    assert np.min(np.hypot(x - person[0], y - person[1])) > keep - 0.1  # the grid's slack
