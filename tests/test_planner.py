@@ -424,6 +424,18 @@ def _distance_to(path: Path, centre) -> float:
     return float(np.min(np.hypot(np.asarray(path.x) - centre[0], np.asarray(path.y) - centre[1])))
 
 
+def _planner_on(static_map, pose, goal, params=P.planner, seed=0):
+    """A planner with fixed inputs, advanced past its first update: (dut, context, simulator)."""
+    dut = RRTStarPlanner(params, 0.177, KAPPA, 1 / 15, seed=seed)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.asarray(pose, float))
+    dut.GetInputPort("goal").FixValue(context, np.asarray(goal, float))
+    dut.GetInputPort("static_map").FixValue(context, static_map)
+    sim = Simulator(dut, context)
+    sim.AdvanceTo(0.01)
+    return dut, context, sim
+
+
 def test_planner_keeps_the_berth_from_a_standing_person_and_replans_for_one():
     """A person stands 0.8 m (centre) beside the straight way. Mapped as a fixed obstacle
     (no owner), the path passes it by ~dis_th; mapped by a standing person's returns, the
@@ -436,14 +448,7 @@ def test_planner_keeps_the_berth_from_a_standing_person_and_replans_for_one():
     surface = 0.25
 
     def plan(static_map):
-        dut = RRTStarPlanner(params, 0.177, KAPPA, 1 / 15, seed=0)
-        context = dut.CreateDefaultContext()
-        dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
-        dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
-        dut.GetInputPort("static_map").FixValue(context, static_map)
-        sim = Simulator(dut, context)
-        sim.AdvanceTo(0.01)
-        return dut, context, sim
+        return _planner_on(static_map, s.robot.start, s.robot.goal, params)
 
     dut, context, _ = plan(_with_person(s, person, 0.0, owned=False))
     fixed = dut.GetOutputPort("path").Eval(context)
@@ -452,13 +457,8 @@ def test_planner_keeps_the_berth_from_a_standing_person_and_replans_for_one():
 
     dut, context, _ = plan(_with_person(s, person, 0.0))
     kept = dut.GetOutputPort("path").Eval(context)
-    off = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15, seed=0)  # the default: no berth
-    assert P.planner.standing_berth == 0.0
-    off_context = off.CreateDefaultContext()
-    off.GetInputPort("robot_pose").FixValue(off_context, np.array(s.robot.start))
-    off.GetInputPort("goal").FixValue(off_context, np.array(s.robot.goal))
-    off.GetInputPort("static_map").FixValue(off_context, _with_person(s, person, 0.0))
-    Simulator(off, off_context).AdvanceTo(0.01)
+    assert P.planner.standing_berth == 0.0  # the default: no berth
+    off, off_context, _ = _planner_on(_with_person(s, person, 0.0), s.robot.start, s.robot.goal)
     unkept = off.GetOutputPort("path").Eval(off_context)
     assert _distance_to(unkept, person) - surface < DIS_TH + 0.5
     assert kept.status == "ok"
@@ -482,13 +482,9 @@ def test_planner_drops_the_berth_where_no_path_keeps_it():
     s = load_scenario("empty_room")
     person = (9.0, 4.7)
     params = dc.replace(P.planner, standing_berth=1.0)
-    dut = RRTStarPlanner(params, 0.177, KAPPA, 1 / 15, seed=0)
-    context = dut.CreateDefaultContext()
-    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
-    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
-    dut.GetInputPort("static_map").FixValue(context, _with_person(s, person, 0.0))
-    sim = Simulator(dut, context)
-    sim.AdvanceTo(0.01)
+    dut, context, sim = _planner_on(
+        _with_person(s, person, 0.0), s.robot.start, s.robot.goal, params
+    )
     path = dut.GetOutputPort("path").Eval(context)
     assert path.status == "ok", path.reason
     np.testing.assert_allclose([path.x[-1], path.y[-1]], s.robot.goal, atol=1e-9)
@@ -551,11 +547,6 @@ def test_a_robot_facing_a_wall_turns_in_place_where_no_path_leaves_ahead():
         rng=rng_for(1, "planner", 0),
     )
     assert first.status == "no_path"
-    dut = RRTStarPlanner(P.planner, 0.177, KAPPA, 1 / 15, seed=1)
-    context = dut.CreateDefaultContext()
-    dut.GetInputPort("robot_pose").FixValue(context, pose)
-    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
-    dut.GetInputPort("static_map").FixValue(context, static_map)
-    Simulator(dut, context).AdvanceTo(0.01)
+    dut, context, _ = _planner_on(static_map, pose, s.robot.goal, seed=1)
     assert dut.GetOutputPort("path").Eval(context).status == "ok"
     assert dut.GetOutputPort("planner_stats").Eval(context).turns == (True,)

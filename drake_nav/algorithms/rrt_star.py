@@ -85,7 +85,7 @@ class ClearanceMap:
             )
         if berth <= 0.0 or not movable.any():
             return self
-        d_movable = ndimage.distance_transform_edt(~movable) * self.resolution
+        d_movable = ClearanceMap.from_occupancy(movable, self.origin, self.resolution).distance
         return dc.replace(self, distance=np.minimum(self.distance, d_movable - berth))
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
@@ -233,6 +233,12 @@ def _turn_ok(heading_in: np.ndarray, heading_out: np.ndarray, angle_th: float) -
     return np.abs(wrap_angle(np.asarray(heading_out) - np.asarray(heading_in))) < angle_th
 
 
+def _edges_ok(tree: Tree, parents: np.ndarray, ang: np.ndarray, angle_th, free_root) -> np.ndarray:
+    """Turn check of edges parents -> new points at angles ang (out of a free root: any)."""
+    ok = _turn_ok(tree.heading[parents], ang, angle_th)
+    return ok | (parents == 0) if free_root else ok
+
+
 def rrt_star(
     start_pose: np.ndarray,
     goal: np.ndarray,
@@ -315,9 +321,7 @@ def rrt_star(
             continue
         vec = a - nodes[near]
         ang = np.arctan2(vec[:, 1], vec[:, 0])
-        ok = _turn_ok(tree.heading[near], ang, angle_th)
-        if free_root:
-            ok |= near == 0
+        ok = _edges_ok(tree, near, ang, angle_th, free_root)
         if not ok.any():
             continue
         cand = near[ok]
@@ -350,9 +354,7 @@ def rrt_star(
     if len(near):
         vec = goal - nodes[near]
         ang = np.arctan2(vec[:, 1], vec[:, 0])
-        ok = _turn_ok(tree.heading[near], ang, angle_th)
-        if free_root:
-            ok |= near == 0
+        ok = _edges_ok(tree, near, ang, angle_th, free_root)
         cand, cand_ang = near[ok], ang[ok]
         if len(cand):
             free = cmap.segments_free(nodes[cand], np.repeat(goal[None], len(cand), 0), th_goal)

@@ -175,17 +175,19 @@ class RRTStarPlanner(LeafSystem):
         cmap = ClearanceMap.from_occupancy(
             static_map.occupied(), static_map.origin, static_map.resolution
         )
-        people = static_map.person_occupied()
-        planned_people = context.get_abstract_state(int(self._planned_people)).get_value()
-        # Only people mapped since the plan can make a "berth" replan (the plan kept the berth
-        # from the others, or could not): never a replan at every scan.
-        new_people = people & ~planned_people if planned_people.shape == people.shape else people
         berth = self._params.standing_berth
+        people = new_people = np.zeros((0, 0), bool)
+        if berth > 0.0:  # (off by default: no per-scan work then)
+            people = static_map.person_occupied()
+            planned = context.get_abstract_state(int(self._planned_people)).get_value()
+            # Only people mapped since the plan can make a "berth" replan (the plan kept the
+            # berth from the others, or could not): never a replan at every scan.
+            new_people = people & ~planned if planned.shape == people.shape else people
         reason = self._why(
             path,
             stats,
             cmap,
-            cmap.with_berth(new_people, berth),
+            cmap.with_berth(new_people, berth) if berth > 0.0 else cmap,
             pose,
             goal,
             static_map.t,
@@ -193,7 +195,7 @@ class RRTStarPlanner(LeafSystem):
         )
         if reason is None:
             return
-        berth_map = cmap.with_berth(people, berth)
+        berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
         start = time.perf_counter()
         # After a failure, retry on the map as is (no second, berth-keeping search).
         tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
