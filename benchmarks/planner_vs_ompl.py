@@ -1,11 +1,15 @@
 """drake_nav's RRT* (paper Algorithm 1) against OMPL's InformedRRTstar, side by side.
 
     pip install '.[bench]'        # OMPL (the `ompl` wheel on PyPI)
-    python benchmarks/planner_vs_ompl.py [--maps 10] [--seeds 5] [--ompl-time 0.25] [--ompl-runs 5]
+    python benchmarks/planner_vs_ompl.py [--maps 10] [--first-map 0] [--seeds 5] [--ompl-time 0.25]
+                                         [--ompl-runs 5]
 
 Maps: 10 x 10 m, 15 random boxes, no walls, start (0.5, 0.5), goal (9.5, 9.5); clearance 0.3 m
 (drake_nav: robot radius 0.2 + margin 0.1), range / largest edge 0.6 m. OMPL's state validity
-is the exact clearance to the boxes; drake_nav plans on a 5 cm grid of them. Both paths are
+is the exact clearance to the boxes; drake_nav plans on a 5 cm grid of them (its clearance is
+conservative by 1.25 cells, 6 cm, so gaps OMPL passes by a few cm are closed to it). A second
+OMPL reference ("OMPL grid") plans on that same grid map, to tell the planner's quality from
+the map's conservatism (its paths are checked only on the grid). Both paths are
 checked against the exact boxes every 1 cm. Prints per map: time to first path, total planning
 time, raw and smoothed lengths, clearance violations, max curvature; then the ratios to the
 targets (total <= 250 ms, smoothed length <= 1.03 x OMPL's after --ompl-time seconds).
@@ -67,7 +71,7 @@ def violations(scenario, xy: np.ndarray) -> int:
 
 def run_ours(scenario, seed: int):
     params = dc.replace(PlannerParams(), clearance_margin=CLEARANCE - ROBOT_RADIUS)
-    cmap = rasterize(lambda p: static_distance(scenario, p), [0, 0, 10, 10], 0.05, 0.5)
+    cmap = grid_map(scenario)
     start = time.perf_counter()
     r = plan_path(
         np.array([*START, np.pi / 4]),
@@ -94,7 +98,14 @@ def run_ours(scenario, seed: int):
     )
 
 
-def run_ompl(scenario, budget_s: float):
+def grid_map(scenario):
+    """The 5 cm clearance map drake_nav plans on (conservative by 1.25 cells)."""
+    return rasterize(lambda p: static_distance(scenario, p), [0, 0, 10, 10], 0.05, 0.5)
+
+
+def run_ompl(scenario, budget_s: float, cmap=None):
+    """OMPL's InformedRRTstar; states valid by exact clearance to the boxes, or (cmap given)
+    by the clearance drake_nav's grid map gives (the same map, the same conservatism)."""
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import util as ou
@@ -115,6 +126,9 @@ def run_ompl(scenario, budget_s: float):
     ]
     c2 = CLEARANCE * CLEARANCE
 
+    def valid_on_grid(state):
+        return cmap.clearance_at(state[0], state[1]) > CLEARANCE
+
     def valid(state):
         x, y = state[0], state[1]
         for cx, cy, c, s, hx, hy in boxes:
@@ -127,7 +141,7 @@ def run_ompl(scenario, budget_s: float):
                     return False
         return True
 
-    ss.setStateValidityChecker(valid)
+    ss.setStateValidityChecker(valid if cmap is None else valid_on_grid)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(0.01 / space.getMaximumExtent())
     start, goal = space.allocState(), space.allocState()
@@ -171,6 +185,7 @@ def run_ompl(scenario, budget_s: float):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", type=int, default=10)
+    parser.add_argument("--first-map", type=int, default=0, help="seed of the first map")
     parser.add_argument("--ompl-time", type=float, default=0.25, help="s given to OMPL")
     parser.add_argument("--seeds", type=int, default=5, help="drake_nav planner seeds per map")
     parser.add_argument(
@@ -187,10 +202,10 @@ def main() -> None:
         f"{'smooth m':>8} "
         f"{'viol':>4} {'kappa':>5} | {'OMPL first ms':>13} {'median m':>8} {'range m':>11} "
         f"{'viol':>4} | "
-        f"{'ratio':>5}"
+        f"{'ratio':>5} | {'OMPL grid m':>11} {'ratio':>5}"
     )
-    ratios, totals, failures = [], [], []
-    for k in range(args.maps):
+    ratios, grid_ratios, totals, failures = [], [], [], []
+    for k in range(args.first_map, args.first_map + args.maps):
         scenario = random_map(k)
         runs_ours = [run_ours(scenario, seed) for seed in range(args.seeds)]
         failed = [seed for seed, r in enumerate(runs_ours) if r["status"] != "ok"]
@@ -221,6 +236,11 @@ def main() -> None:
         )
         ratio = ours["smooth"] / theirs["length"]
         ratios.append(ratio)
+        cmap = grid_map(scenario)
+        on_grid = [run_ompl(scenario, args.ompl_time, cmap) for _ in range(args.ompl_runs)]
+        grid_lengths = [r["length"] for r in on_grid if r["status"] == "ok"]
+        grid_length = float(np.median(grid_lengths)) if grid_lengths else np.nan
+        grid_ratios.append(ours["smooth"] / grid_length)
         totals.append(ours["total"])
         print(
             f"{k:>4} | {ours['first'] * 1e3:13.1f} {ours['total_median'] * 1e3:8.1f} "
@@ -228,14 +248,16 @@ def main() -> None:
             f"{ours['violations']:4d} "
             f"{ours['curvature']:5.2f} | {(theirs['first'] or np.nan) * 1e3:13.1f} "
             f"{theirs['length']:8.2f} {theirs['span']:>11} {theirs['violations']:4d} | "
-            f"{ratio:5.3f}" + (f"  (ours failed on seeds {failed})" if failed else "")
+            f"{ratio:5.3f} | {grid_length:11.2f} {grid_ratios[-1]:5.3f}"
+            + (f"  (ours failed on seeds {failed})" if failed else "")
         )
     if ratios:
         print(
             f"total planning: max {max(totals) * 1e3:.0f} ms over every seed (target <= 250 ms, "
             f"ratio "
             f"{max(totals) / 0.25:.2f}); smoothed / OMPL length: mean {np.mean(ratios):.3f}, "
-            f"max {max(ratios):.3f} (target <= 1.03)"
+            f"max {max(ratios):.3f} (target <= 1.03); against OMPL on drake_nav's grid map: "
+            f"mean {np.nanmean(grid_ratios):.3f}, max {np.nanmax(grid_ratios):.3f}"
         )
     runs = args.maps * args.seeds
     print(

@@ -185,6 +185,14 @@ class _EventLog:
                     f"no path keeps the standing berth from standing people: planned without it"
                     f" (replan: {stats.reasons[-1]})",
                 )
+            if stats.plans and stats.reasons[-1] == "stalled":
+                self._note(
+                    t,
+                    "planner stalled",
+                    stats.plans,
+                    "replanned from where the robot stands: it had not moved for"
+                    f" {self.nav.planner.stall_time:g} s",
+                )
             if stats.plans and stats.turns[-1]:
                 self._note(
                     t,

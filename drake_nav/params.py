@@ -186,7 +186,13 @@ class PlannerParams(_Validated):
     angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
     max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's node budget
     path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, spacing of the resampled spline
+    # beyond the paper (False: as the paper; see the README's RRTStarPlanner): shortest grid
+    # routes checked like the tree's edges as first paths and candidates; the informed set cut
+    # to where a geodesic (Dijkstra) bound admits a path shorter than c_best
+    grid_route: bool = True
+    geodesic_informed: bool = True
     replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
+    stall_time: float = num(3.0, gt=0.0)  # s, replan when the robot has not moved 0.1 m for this
     # m, extra clearance the path keeps from cells a standing person marked (people who stand
     # may walk off; 0: off; dropped where no path keeps it; see the README's RRTStarPlanner)
     standing_berth: float = num(0.0, ge=0.0, le=5.0)

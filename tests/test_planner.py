@@ -10,7 +10,14 @@ from pydrake.systems.analysis import Simulator
 
 from drake_nav import load_scenario, scenario_from_string
 from drake_nav.algorithms.kinematics import wrap_angle
-from drake_nav.algorithms.rrt_star import ClearanceMap, plan_path, rasterize, sample_ellipse
+from drake_nav.algorithms.rrt_star import (
+    ClearanceMap,
+    GeodesicBound,
+    grid_routes,
+    plan_path,
+    rasterize,
+    sample_ellipse,
+)
 from drake_nav.cli import main
 from drake_nav.messages import Path, StaticMap
 from drake_nav.params import Params
@@ -143,7 +150,11 @@ def test_same_seed_same_path():
     a, b, c = (plan_on_scenario(s, seed=k) for k in (4, 4, 5))
     np.testing.assert_array_equal(a.result.raw, b.result.raw)
     np.testing.assert_array_equal(a.result.smooth["x"], b.result.smooth["x"])
-    assert not np.array_equal(a.result.raw, c.result.raw)
+    for tree_a, tree_b in zip(a.result.trees, b.result.trees, strict=True):
+        np.testing.assert_array_equal(tree_a.nodes[: tree_a.n], tree_b.nodes[: tree_b.n])
+    # Another seed grows other trees (the path may still be the same: here the grid route,
+    # which no seed changes, is the shortest candidate).
+    assert not np.array_equal(a.result.trees[-1].nodes[:20], c.result.trees[-1].nodes[:20])
 
 
 def test_ellipse_samples_are_inside_and_fill_it():
@@ -550,3 +561,116 @@ def test_a_robot_facing_a_wall_turns_in_place_where_no_path_leaves_ahead():
     dut, context, _ = _planner_on(static_map, pose, s.robot.goal, seed=1)
     assert dut.GetOutputPort("path").Eval(context).status == "ok"
     assert dut.GetOutputPort("planner_stats").Eval(context).turns == (True,)
+
+
+# --- geodesic bound, grid routes, stall ------------------------------------------------------
+
+#: GAP's shortest way keeping dis_th, bounded above by one such path: to a point dis_th above
+#: the wall's near top corner, along the wall's top, and down to the goal.
+GAP_FEASIBLE = 2 * np.hypot(3.85, 2.5 + DIS_TH) + 0.3
+
+
+def _gap_map():
+    s = scenario_from_string(GAP)
+    return s, rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05, 0.5)
+
+
+def test_geodesic_bound_is_admissible_and_sees_the_wall():
+    s, cmap = _gap_map()
+    start, goal = np.array(s.robot.start[:2]), np.array(s.robot.goal)
+    geo = GeodesicBound.build(cmap, start, goal, DIS_TH)
+    # Never above a path that exists; far above the straight line (8 m, the ellipse's bound).
+    assert 8.8 < geo.shortest <= GAP_FEASIBLE
+    in_gap = np.array([5.0, 5.25])  # a straight path through it keeps > dis_th
+    assert geo.bound(in_gap)[0] <= np.linalg.norm(in_gap - start) + np.linalg.norm(goal - in_gap)
+    behind = np.array([4.0, 1.0])  # below the gap, on the start's side: a path there turns back
+    euclid = np.linalg.norm(behind - start) + np.linalg.norm(goal - behind)
+    assert geo.bound(behind)[0] > euclid + 1.0
+    assert np.isinf(geo.bound(np.array([5.0, 2.0]))[0])  # inside the wall
+    assert np.isinf(geo.bound(np.array([50.0, 2.0]))[0])  # off the map
+
+
+def test_grid_routes_go_through_the_gap_and_keep_their_threshold():
+    s, cmap = _gap_map()
+    start, goal = np.array(s.robot.start[:2]), np.array(s.robot.goal)
+    tight, roomy, shut = grid_routes(cmap, start, goal, [(DIS_TH, 0.0), (DIS_TH, 0.3), (0.8, 0.0)])
+    for route in (tight, roomy):
+        np.testing.assert_allclose(route[0], start)
+        np.testing.assert_allclose(route[-1], goal)
+        assert np.all(cmap.clearance(route[1:-1]) > DIS_TH)
+        crossing = route[np.argmin(np.abs(route[:, 0] - 5.0))]
+        assert 4.5 < crossing[1] < 6.0
+    lengths = [np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1)) for r in (tight, roomy)]
+    assert lengths[0] <= 1.1 * GAP_FEASIBLE
+    # Inflation keeps the roomy route away from the wall's corners where it can.
+    assert np.min(static_distance(s, roomy)) > np.min(static_distance(s, tight))
+    assert shut is None  # a 1.5 m gap cannot keep 0.8 m from both sides
+    enclosed = scenario_from_string(ENCLOSED)
+    e_map = rasterize(lambda p: static_distance(enclosed, p), enclosed.world.bounds, 0.05, 0.5)
+    assert grid_routes(e_map, np.array([1.0, 4.0]), np.array([8.0, 4.0]), [(DIS_TH, 0)]) == [None]
+
+
+NARROW = """
+world:
+  bounds: [0, 0, 10, 8]
+  walls: true
+  boxes:
+    - {center: [5.0, 2.6], size: [0.3, 5.2]}    # a wall from y = 0 to 5.2
+    - {center: [5.0, 7.0], size: [0.3, 2.0]}    # and from 6.0 to 8: a 0.8 m gap
+robot: {start: [1.0, 2.0, 0.0], goal: [9.0, 2.0]}
+"""
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_narrow_gap_is_found_and_the_path_is_near_the_shortest(seed):
+    """A 0.8 m gap (2 dis_th + 0.25 m) at the far end of a wall: the plan goes through it and
+    stays within 5% of the shortest way (bounded above by a path along the wall's top, as
+    GAP_FEASIBLE). (Without the grid route, 10 seeds gave 10.86-12.6 m in up to 0.66 s; with
+    it, 10.87 m on every seed.)"""
+    s = scenario_from_string(NARROW)
+    report = plan_on_scenario(s, seed=seed)
+    assert report.status == "ok", report.result.reason
+    check_bounds(report, s)
+    sm = report.result.smooth
+    crossing = np.argmin(np.abs(sm["x"] - 5.0))
+    assert 5.2 + DIS_TH - 0.01 <= sm["y"][crossing] <= 6.0 - DIS_TH + 0.01
+    shortest_above = 2 * np.hypot(3.85, 3.2 + DIS_TH) + 0.3
+    assert report.path_length <= 1.05 * shortest_above
+    assert report.planning_time_s < 1.0
+
+
+def test_without_the_additions_the_planner_is_the_papers():
+    """grid_route and geodesic_informed off: no grid route, the ellipse only;
+    the same bounds hold (the paper's Algorithm 1 as it was)."""
+    s = scenario_from_string(CLUTTER)
+    params = dc.replace(P.planner, grid_route=False, geodesic_informed=False)
+    s = dc.replace(s, params=dc.replace(s.params, planner=params))
+    report = plan_on_scenario(s, seed=1)
+    assert report.status == "ok", report.result.reason
+    check_bounds(report, s)
+    ellipse_nodes = report.result.trees[-1].nodes[1 : report.result.trees[-1].n]
+    centre, a, b, angle = report.result.ellipse
+    u = np.array([np.cos(angle), np.sin(angle)])
+    rel = ellipse_nodes - centre
+    inside = (rel @ u / a) ** 2 + (rel @ np.array([-u[1], u[0]]) / b) ** 2
+    # Every informed node is a sample steered at most max_edge toward it from the tree.
+    assert np.mean(inside <= 1.0) > 0.9
+
+
+def test_a_stalled_robot_replans_from_where_it_stands():
+    s = load_scenario("empty_room")
+    params = dc.replace(P.planner, stall_time=1.0)
+    dut, context, sim = _planner_on(map_of(s), s.robot.start, s.robot.goal, params)
+    sim.AdvanceTo(0.8)
+    moved = np.array(s.robot.start, float)
+    moved[0] += 0.3  # it moves on 0.3 m
+    dut.GetInputPort("robot_pose").FixValue(context, moved)
+    sim.AdvanceTo(1.7)  # moved at 0.8 s: not stalled yet
+    assert dut.GetOutputPort("planner_stats").Eval(context).reasons == ("first",)
+    sim.AdvanceTo(2.0)  # then still for more than 1 s
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    assert stats.reasons == ("first", "stalled")
+    path = dut.GetOutputPort("path").Eval(context)
+    np.testing.assert_allclose([path.x[0], path.y[0]], moved[:2], atol=1e-9)
+    sim.AdvanceTo(2.6)  # the stall clock restarted with the plan
+    assert dut.GetOutputPort("planner_stats").Eval(context).plans == 2

@@ -21,6 +21,16 @@ Steps (one function each):
 6. :func:`smooth_path` — a parametric smoothing spline (``scipy.interpolate.splprep``) that
    keeps the clearance and a curvature <= kappa_max, falling back to less smoothing; resampled
    at fixed spacing with heading, curvature and arc length.
+
+Beyond the paper (each a PlannerParams switch; all off is Algorithm 1 as written):
+
+- ``grid_route`` — :func:`grid_routes`: shortest 16-neighbour grid paths (Dijkstra,
+  ``scipy.sparse.csgraph``) at a few clearances, straightened under the tree's own checks; one
+  that passes is a first path (c_best) and a candidate, so narrow passages the sparse first
+  pass misses still bound the ellipse, and the first pass need not widen.
+- ``geodesic_informed`` — :class:`GeodesicBound`: the informed set cut from the ellipse
+  ``|x - s| + |x - g| <= c_best`` to ``g(x) + h(x) <= c_best`` with g, h lower bounds of the
+  geodesic distances around obstacles: samples only where a shorter path could pass.
 """
 
 import dataclasses as dc
@@ -29,15 +39,18 @@ import math
 import time
 
 import numpy as np
-from scipy import interpolate, ndimage
+from scipy import interpolate, ndimage, sparse
+from scipy.sparse import csgraph
 
 from drake_nav.algorithms.kinematics import wrap_angle
 
 __all__ = [
     "ClearanceMap",
+    "GeodesicBound",
     "PlanResult",
     "Tree",
     "fillet_path",
+    "grid_routes",
     "plan_path",
     "rasterize",
     "reachable",
@@ -123,6 +136,16 @@ class ClearanceMap:
             return out
         a, b, th, length = a[todo], b[todo], th[todo], length[todo]
         steps = int(max(np.ceil(length.max() / (0.5 * self.resolution)), 1))
+        if steps > 32 and len(a) > 1:
+            # Long segments, several of them: most fail somewhere; a coarse pass (every 8th
+            # sample) drops those cheaply before the full check of the rest.
+            t = np.linspace(0.0, 1.0, steps // 8 + 1)
+            pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
+            coarse = self.clearance(pts.reshape(-1, 2)).reshape(len(a), len(t))
+            alive = np.all(coarse > th[:, None], axis=1)
+            todo, a, b, th = todo[alive], a[alive], b[alive], th[alive]
+            if len(a) == 0:
+                return out
         t = np.linspace(0.0, 1.0, steps + 1)
         pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
         clear = self.clearance(pts.reshape(-1, 2)).reshape(len(a), steps + 1)
@@ -157,6 +180,199 @@ def reachable(cmap: ClearanceMap, start: np.ndarray, goal: np.ndarray, threshold
         return False
     a, b = labels[ij[0, 1], ij[0, 0]], labels[ij[1, 1], ij[1, 0]]
     return bool(a and a == b)
+
+
+#: Cap on the cells of the geodesic grid (coarsened in whole map cells to stay under it).
+GEODESIC_MAX_CELLS = 60000
+
+#: Cap on the cells of the geodesic bound's grid (an optimistic bound needs less detail).
+BOUND_MAX_CELLS = 15000
+
+#: 16-neighbour moves (di, dj) of the geodesic grid (the other half by symmetry).
+_MOVES = ((0, 1), (1, 0), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1))
+
+#: Worst-case ratio of a 16-neighbour grid path to the straight line it follows in free space:
+#: 1 / cos(26.57 deg / 2), the widest angle between two moves is atan(1/2).
+_GRID_STRETCH = 1.0 / math.cos(math.atan(0.5) / 2.0)
+
+
+@dc.dataclass(frozen=True)
+class _GeoGrid:
+    """A coarse 16-neighbour grid over a clearance map: its edges and their clearance.
+
+    Cells are k x k map cells (k the smallest that keeps the cells under max_cells), with the
+    largest (optimistic) or smallest clearance of the map cells under them. Each edge joins
+    two cells (one direction per pair: Dijkstra runs undirected) and carries its length and
+    the smaller clearance of its two cells; the start's and goal's cells count as free.
+    """
+
+    res: float  # m
+    shape: tuple[int, int]
+    origin: np.ndarray  # (2,) m
+    rows: np.ndarray  # (E,) flat cell indices
+    cols: np.ndarray  # (E,)
+    length: np.ndarray  # (E,) m
+    clear: np.ndarray  # (E,) m
+    ends: list  # flat indices of the start and goal cells
+
+    @classmethod
+    def over(cls, cmap, start, goal, floor, max_cells, optimistic) -> "_GeoGrid":
+        """Edges between cells whose clearance exceeds floor (m)."""
+        h, w = cmap.distance.shape
+        k = 1
+        while math.ceil(h / k) * math.ceil(w / k) > max_cells:
+            k += 1
+        hh, ww = math.ceil(h / k), math.ceil(w / k)
+        padded = np.full((hh * k, ww * k), -np.inf if optimistic else np.inf)
+        padded[:h, :w] = cmap.distance
+        blocks = padded.reshape(hh, k, ww, k)
+        pooled = blocks.max(axis=(1, 3)) if optimistic else blocks.min(axis=(1, 3))
+        res = cmap.resolution * k
+        clear = pooled - 1.25 * cmap.resolution
+        ends = np.floor((np.array([start, goal], float) - cmap.origin) / res).astype(np.int64)
+        ends = np.clip(ends, 0, [ww - 1, hh - 1])
+        clear[ends[:, 1], ends[:, 0]] = np.inf
+        free = clear > floor
+        idx = np.arange(hh * ww).reshape(hh, ww)
+        rows, cols, length, edge_clear = [], [], [], []
+        for di, dj in _MOVES:
+            j0, j1 = max(0, -dj), ww - max(0, dj)
+            a = (slice(0, hh - di), slice(j0, j1))
+            b = (slice(di, hh), slice(j0 + dj, j1 + dj))
+            ok = free[a] & free[b]
+            rows.append(idx[a][ok])
+            cols.append(idx[b][ok])
+            length.append(np.full(int(ok.sum()), math.hypot(di, dj) * res))
+            edge_clear.append(np.minimum(clear[a][ok], clear[b][ok]))
+        flat = [int(idx[ends[0, 1], ends[0, 0]]), int(idx[ends[1, 1], ends[1, 0]])]
+        cat = np.concatenate
+        return cls(
+            float(res), (hh, ww), np.asarray(cmap.origin, float),
+            cat(rows), cat(cols), cat(length), cat(edge_clear), flat,
+        )  # fmt: skip
+
+    def graph(self, threshold: float, room: float = 0.0) -> sparse.csr_matrix:
+        """The edges whose cells clear threshold (m); with room > 0, an edge with less than
+        threshold + room costs up to twice its length (linearly, at the threshold): a
+        costmap's inflation, so the shortest path keeps away from obstacles where that costs
+        little."""
+        ok = self.clear > threshold
+        weight = self.length[ok]
+        if room > 0.0:
+            weight = weight * (1.0 + np.clip((threshold + room - self.clear[ok]) / room, 0, 1))
+        n = self.shape[0] * self.shape[1]
+        return sparse.csr_matrix((weight, (self.rows[ok], self.cols[ok])), shape=(n, n))
+
+    def centres(self, flat: np.ndarray) -> np.ndarray:
+        i, j = np.divmod(np.asarray(flat), self.shape[1])
+        return self.origin + (np.column_stack([j, i]) + 0.5) * self.res
+
+
+def grid_routes(
+    cmap: ClearanceMap,
+    start: np.ndarray,
+    goal: np.ndarray,
+    variants,
+    max_cells: int = GEODESIC_MAX_CELLS,
+) -> list:
+    """The shortest 16-neighbour grid path start -> goal for each (threshold, room) in
+    variants (m): its cells all clear threshold, and with room > 0 edges with less clearance
+    than threshold + room cost more (up to twice their length), so the route keeps that room
+    where a small detour gives it. Each route is (K, 2) cell centres with the ends replaced
+    by start and goal, or None if cut off. Cells are the map's where they fit in max_cells
+    (else coarser, each with the smallest clearance under it).
+
+    A route is only a candidate: :func:`plan_path` keeps it only after the same clearance
+    and turn checks as the tree's edges.
+    """
+    floor = min(t for t, _ in variants)
+    grid = _GeoGrid.over(cmap, start, goal, floor, max_cells, optimistic=False)
+    out = []
+    for threshold, room in variants:
+        dist, pred = csgraph.dijkstra(
+            grid.graph(threshold, room),
+            directed=False,
+            indices=grid.ends[1],
+            return_predecessors=True,
+        )
+        if not np.isfinite(dist[grid.ends[0]]):
+            out.append(None)
+            continue
+        chain = [grid.ends[0]]
+        while chain[-1] != grid.ends[1]:
+            chain.append(int(pred[chain[-1]]))
+        pts = grid.centres(np.array(chain[1:-1], np.int64))
+        out.append(np.vstack([start, pts.reshape(-1, 2), goal]))
+    return out
+
+
+@dc.dataclass(frozen=True)
+class GeodesicBound:
+    """A lower bound on the length of any path start -> x -> goal through free space.
+
+    Beyond the paper: its informed set is the ellipse ``|x - start| + |x - goal| <= c_best``,
+    the set of points a path shorter than c_best can visit when obstacles are ignored. With
+    obstacles a tighter bound is the geodesic one, ``g(x) + h(x) <= c_best`` (g, h the shortest
+    distances from start and goal that keep the clearance): around walls and blocks it keeps
+    only the corridors a short path can use. Here g and h come from Dijkstra
+    (``scipy.sparse.csgraph``) on a coarse 16-neighbour grid whose cells are free where any
+    cell of the clearance map under them is (optimistic), scaled down by the grid's worst
+    stretch and less ``3 * resolution`` for the cell sizes: the bound errs low, so the pruned
+    set keeps every path shorter than c_best that the planner's checks admit.
+
+    ``via`` is the bound per cell (inf where the cell is occupied or cut off).
+    """
+
+    origin: np.ndarray  # (2,) m, corner of cell (0, 0)
+    resolution: float  # m, coarse cell size
+    via: np.ndarray  # (H, W) m, lower bound on start -> cell -> goal
+
+    @classmethod
+    def build(
+        cls,
+        cmap: ClearanceMap,
+        start: np.ndarray,
+        goal: np.ndarray,
+        threshold: float,
+        max_cells: int = BOUND_MAX_CELLS,
+    ) -> "GeodesicBound":
+        """Dijkstra from start and goal over cells with clearance > threshold (m)."""
+        grid = _GeoGrid.over(cmap, start, goal, threshold, max_cells, optimistic=True)
+        dist = csgraph.dijkstra(grid.graph(threshold), directed=False, indices=grid.ends)
+        via = (dist[0] + dist[1]).reshape(grid.shape) / _GRID_STRETCH - 3.0 * grid.res
+        return cls(np.asarray(cmap.origin, float), grid.res, np.maximum(via, 0.0))
+
+    @property
+    def shortest(self) -> float:
+        """m, the bound's minimum: no path from start to goal is shorter."""
+        return float(np.min(self.via))
+
+    def bound(self, points: np.ndarray) -> np.ndarray:
+        """(N,) m: the bound at each point (inf outside the grid)."""
+        p = np.atleast_2d(np.asarray(points, float))
+        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
+        h, w = self.via.shape
+        inside = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)
+        out = np.full(len(p), np.inf)
+        out[inside] = self.via[ij[inside, 1], ij[inside, 0]]
+        return out
+
+    def cells_within(self, limit: float) -> np.ndarray:
+        """(K, 2) corners of the cells whose bound is <= limit (m)."""
+        i, j = np.nonzero(self.via <= limit)
+        return self.origin + np.column_stack([j, i]) * self.resolution
+
+    def sampler(self, rng: np.random.Generator, limit: float):
+        """callable(n) -> (n, 2) points uniform over the cells whose bound is <= limit."""
+        corners = self.cells_within(limit)
+        if len(corners) == 0:
+            raise ValueError(f"limit: {limit} m is below the bound's minimum {self.shortest} m")
+
+        def draw(n: int) -> np.ndarray:
+            pick = rng.integers(0, len(corners), n)
+            return corners[pick] + rng.uniform(0.0, self.resolution, (n, 2))
+
+        return draw
 
 
 def sample_ellipse(
@@ -284,6 +500,8 @@ def rrt_star(
     while tree.n - 1 < budget and attempts < max_attempts:
         if len(batch) == 0:
             batch = sampler(min(256, max_attempts - attempts))
+            if len(batch) == 0:
+                break  # the sampler has nothing left to give
         x_rand, batch = batch[0], batch[1:]
         attempts += 1
         nodes = tree.nodes[: tree.n]
@@ -489,6 +707,24 @@ def plan_path(
     )
     clock = time.perf_counter()
     trees, used = [], 0
+    yaw = None if turn_in_place else float(start_pose[2])
+    # Beyond the paper: the shortest grid routes (Dijkstra) for each of ROUTES, from one that
+    # keeps dis_th to ones that keep more and avoid grazing obstacles (a route through a tight
+    # gap may leave a spline no room), each straightened under the tree's checks (strict:
+    # dropped where a step fails them). One that passes is a path obtained like the first
+    # pass's: a bound c_best, a candidate route, and the first pass need not widen to find one.
+    grid_paths = []
+    if params.grid_route:
+        variants = [(dis_th + keep + ROUTE_CELL_ROOM, inflation) for keep, inflation in ROUTES]
+        for (keep, _), cells in zip(ROUTES, grid_routes(cmap, start, goal, variants), strict=True):
+            if cells is None:
+                continue
+            th = dis_th + keep
+            route_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
+            path = shortcut_path(cells, yaw, cmap, th, angle_th, route_ends, strict=True)
+            if path is not None and not any(np.array_equal(path, p) for p in grid_paths):
+                grid_paths.append(path)
+    route = grid_paths[0] if grid_paths else None
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
     margin, density = max(1.5, 2 * params.max_edge), params.first_density
     best = None
@@ -509,8 +745,10 @@ def plan_path(
         if g >= 0:
             best = (tree, g)
             break
+        if route is not None:
+            break  # the grid route is a path already: no need to widen
         margin, density = 2 * margin, 2 * density
-    if best is None:
+    if best is None and route is None:
         return dc.replace(
             empty,
             status="no_path",
@@ -519,27 +757,58 @@ def plan_path(
             reason="the low-density pass found no path after widening",
         )
     first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
-    # c_best: the first pass's path, shortcut under the same checks (a path obtained, so a
-    # valid bound; the tighter it is, the smaller the ellipse).
-    first_raw = best[0].path_to(best[1])
-    yaw = None if turn_in_place else float(start_pose[2])
-    first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
-    c_best = float(np.sum(np.linalg.norm(np.diff(first_short, axis=0), axis=1)))
+    # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
+    # checks, or the grid route): a valid bound; the tighter it is, the smaller the ellipse.
+    known = []  # (length, shortcut path, path it came from)
+    if best is not None:
+        first_raw = best[0].path_to(best[1])
+        first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
+        known.append((_length(first_short), first_short, first_raw))
+    known.extend((_length(path), path, path) for path in grid_paths)
+    known.sort(key=lambda k: k[0])
+    c_best = known[0][0]
     c_min = float(np.linalg.norm(goal - start))
     # Pass 2: informed, inside the ellipse (foci start and goal) and the map's bounds; the
     # budget is the density times that area (the ellipse's, times the share inside the bounds).
     a = c_best / 2.0
     b = np.sqrt(max(c_best**2 - c_min**2, 0.0)) / 2.0
-    probe = sample_ellipse(rng, start, goal, c_best, 2000)
-    inside = np.all((probe >= lo) & (probe <= hi), axis=1)
-    area = np.pi * a * b * max(float(np.mean(inside)), 0.05)
+    centre = (start + goal) / 2.0
+    u = (goal - start) / c_min if c_min > 1e-12 else np.array([1.0, 0.0])
+
+    def usable(pts, slack=0.0):
+        """Inside the bounds and the ellipse grown by slack (m)."""
+        rel = pts - centre
+        along, across = rel @ u, rel @ np.array([-u[1], u[0]])
+        in_ellipse = (along / (a + slack)) ** 2 + (across / (b + slack)) ** 2 <= 1.0
+        return np.all((pts >= lo) & (pts <= hi), axis=1) & in_ellipse
+
+    geo = GeodesicBound.build(cmap, start, goal, min(ends)) if params.geodesic_informed else None
+    if geo is not None and len(geo.cells_within(c_best)):
+        # Beyond the paper: the informed set is also cut to where the geodesic bound admits a
+        # path shorter than c_best; the budget is the density times that set's area.
+        # Cells are squares: the ellipse is grown by one for them (where c_best ~ c_min it
+        # is a sliver no cell lies inside).
+        slack = geo.resolution
+        cell_sampler = geo.sampler(rng, c_best)
+        cells = len(geo.cells_within(c_best))
+        probe = cell_sampler(2000)
+        area = cells * geo.resolution**2 * max(float(np.mean(usable(probe, slack))), 0.05)
+    else:
+        slack, cell_sampler = 1e-9, None
+        probe = sample_ellipse(rng, start, goal, c_best, 2000)
+        area = np.pi * a * b * max(float(np.mean(usable(probe, slack))), 0.05)
     budget = int(min(params.max_nodes, max(20, np.ceil(area * params.density))))
 
     def informed(n):
         out = np.zeros((0, 2))
-        while len(out) < n:
-            pts = sample_ellipse(rng, start, goal, c_best, 2 * n)
-            out = np.vstack([out, pts[np.all((pts >= lo) & (pts <= hi), axis=1)]])
+        for _ in range(1000):
+            if cell_sampler is None:
+                pts = sample_ellipse(rng, start, goal, c_best, 2 * n)
+            else:
+                pts = cell_sampler(2 * n)
+            out = np.vstack([out, pts[usable(pts, slack)]])
+            if len(out) >= n:
+                break
         return out[:n]
 
     tree2, g2 = rrt_star(start_pose, goal, cmap, informed, budget, **common)
@@ -558,7 +827,7 @@ def plan_path(
     if g2 >= 0:
         informed_raw = tree2.path_to(g2)
         routes.append(informed_raw)
-    routes.append(first_raw)
+    routes.extend(raw for _, _, raw in known)
     groups = []
     for route in routes:
         roomy = shortcut_path(route, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
@@ -566,20 +835,37 @@ def plan_path(
         length = float(np.sum(np.linalg.norm(np.diff(roomy, axis=0), axis=1)))
         groups.append((length, [(route, roomy), (route, tight), (route, route)]))
     groups.sort(key=lambda g: g[0])  # stable: on a tie, the informed pass's
-    candidates = [c for _, group in groups for c in group]
-    raw = candidates[0][0]
-    smooth = None
-    for origin, candidate in candidates:
-        smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
+    # Among the routes within ROOM_TOLERANCE of the shortest, the roomiest first (1 cm
+    # steps; a path that grazes obstacles at dis_th leaves the robot no slack in closed
+    # loop, where the GVO may push it off the path toward them).
+    shortest = groups[0][0]
+    roomiest = max(
+        (g for g in groups if g[0] <= shortest * (1.0 + ROOM_TOLERANCE)),
+        key=lambda g: np.floor(_min_clearance(g[1][0][1], cmap, ends) * 100.0),
+    )
+    groups.remove(roomiest)
+    groups.insert(0, roomiest)
+    raw, smooth = groups[0][1][0][0], None
+    for _, group in groups:
+        # A route's splines, then its fillets (straight lines and arcs: the curvature bound by
+        # construction), before a longer route's.
+        unique = []
+        for origin, candidate in group:
+            if not any(np.array_equal(candidate, c) for _, c in unique):
+                unique.append((origin, candidate))
+        for origin, candidate in unique:
+            smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
+            if smooth is not None:
+                raw = origin
+                break
+        for origin, candidate in unique:
+            if smooth is not None:
+                break
+            out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing)
+            if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
+                smooth, raw = out, origin
         if smooth is not None:
-            raw = origin
             break
-    for origin, candidate in candidates:  # the last resort: straight lines and fillets
-        if smooth is not None:
-            break
-        out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing)
-        if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
-            smooth, raw = out, origin
     if smooth is None:
         return PlanResult(
             "no_path",
@@ -595,6 +881,22 @@ def plan_path(
     return PlanResult("ok", "", raw, smooth, trees, c_best, ellipse, used, first_time)
 
 
+def _min_clearance(path: np.ndarray, cmap: ClearanceMap, ends) -> float:
+    """m, the smallest clearance along a polyline (every 5 cm) beyond 0.5 m of its ends
+    (near start and goal the thresholds relax: the robot may be parked close to a wall)."""
+    path = np.asarray(path, float)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    inner = np.arange(0.5, s[-1] - 0.5, 0.05)
+    if len(inner) == 0:
+        return np.inf
+    pts = np.column_stack([np.interp(inner, s, path[:, 0]), np.interp(inner, s, path[:, 1])])
+    return float(np.min(cmap.clearance(pts)))
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+
+
 def shortcut_path(
     raw: np.ndarray,
     yaw: float | None,
@@ -602,7 +904,8 @@ def shortcut_path(
     dis_th: float,
     angle_th: float,
     end_threshold: tuple[float, float] | None = None,
-) -> np.ndarray:
+    strict: bool = False,
+) -> np.ndarray | None:
     """Greedy shortcutting of the tree's path under the same checks.
 
     From each kept node, jump to the farthest later node whose segment keeps the clearance and
@@ -610,6 +913,10 @@ def shortcut_path(
     first turn is against the robot's yaw (None: free, the robot turns in place first). The
     tree's few hundred nodes leave a zigzag that
     this straightens before the spline (beyond the paper, which smooths the tree's path).
+
+    A tree's path passes the checks already, so the next node is always a way on. With
+    ``strict`` (a path from elsewhere, e.g. :func:`grid_route`) that step is checked too, and
+    None is returned where no later node passes.
     """
     pts = np.asarray(raw, float)
     if len(pts) <= 2:
@@ -618,21 +925,36 @@ def shortcut_path(
     out = [pts[0]]
     i, heading = 0, yaw
     last = len(pts) - 1
+    step = np.diff(pts, axis=0)
+    step_angle = np.arctan2(step[:, 1], step[:, 0])  # raw node j -> j + 1
     while i < last:
-        chosen = i + 1
-        for j in range(last, i + 1, -1):
-            v = pts[j] - pts[i]
-            ang = float(np.arctan2(v[1], v[0]))
-            if heading is not None and abs(wrap_angle(ang - heading)) >= angle_th:
+        # The later nodes from the farthest, in batches (of growing size: a long route's
+        # farthest visible node is rarely among the nearest): turns, then segments.
+        chosen = -1 if strict else i + 1
+        todo = np.arange(last, i if strict else i + 1, -1)
+        size = 32
+        while len(todo):
+            js, todo = todo[:size], todo[size:]
+            size *= 4
+            v = pts[js] - pts[i]
+            ang = np.arctan2(v[:, 1], v[:, 0])
+            ok = np.ones(len(js), bool)
+            if heading is not None:
+                ok &= np.abs(wrap_angle(ang - heading)) < angle_th
+            inner = js < last
+            ok[inner] &= np.abs(wrap_angle(step_angle[js[inner]] - ang[inner])) < angle_th
+            cand = np.flatnonzero(ok)
+            if len(cand) == 0:
                 continue
-            if j < last:
-                w = pts[j + 1] - pts[j]
-                if abs(wrap_angle(np.arctan2(w[1], w[0]) - ang)) >= angle_th:
-                    continue
-            thr = th_start if i == 0 else (th_goal if j == last else dis_th)
-            if cmap.segments_free(pts[i], pts[j], thr)[0]:
-                chosen = j
+            thr = np.where(js[cand] == last, th_goal, dis_th)
+            if i == 0:
+                thr = np.full(len(cand), th_start)
+            free = cmap.segments_free(np.repeat(pts[i][None], len(cand), 0), pts[js[cand]], thr)
+            if free.any():
+                chosen = int(js[cand[np.argmax(free)]])  # the farthest that passes
                 break
+        if chosen < 0:
+            return None
         v = pts[chosen] - pts[i]
         heading = float(np.arctan2(v[1], v[0]))
         out.append(pts[chosen])
@@ -722,6 +1044,20 @@ STEER_TURN = 0.9
 #: Tries of the first pass, each with a box twice as wide and twice the density.
 FIRST_PASS_TRIES = 5
 
+#: The grid routes tried, (keep, inflation) m: the straightened route keeps dis_th + keep (its
+#: cells ROUTE_CELL_ROOM more); edges with less than that + inflation cost more (see
+#: :func:`grid_routes`). From the shortest, which may hug corners too closely for a spline, to
+#: ones that keep away from obstacles.
+ROUTES = ((0.0, 0.0), (0.0, 0.1), (0.05, 0.1), (0.1, 0.2))
+
+#: m, the grid routes' cells keep this more than their segments must (a segment between two
+#: cell centres that clear a threshold may dip under it between them).
+ROUTE_CELL_ROOM = 0.025
+
+#: Routes at most this fraction longer than the shortest candidate may be taken for more
+#: clearance.
+ROOM_TOLERANCE = 0.02
+
 #: m of extra clearance the shortcut path keeps, so that smoothing can round its corners.
 SMOOTHING_ROOM = 0.05
 
@@ -796,27 +1132,23 @@ def smooth_path(
             )
         except (ValueError, TypeError):
             continue
+        # Checked every 1 cm first (most fits fail), then resampled at the output spacing.
+        if not _path_ok(_resample(tck, length, 0.01), cmap, dis_th, kappa_max, end_threshold):
+            continue
         out = _resample(tck, length, spacing)
         # Pin the ends exactly on start and goal.
         out["x"][0], out["y"][0] = pts[0]
         out["x"][-1], out["y"][-1] = pts[-1]
-        if _path_ok(out, cmap, dis_th, kappa_max, end_threshold, tck=tck, length=length):
+        if _path_ok(out, cmap, dis_th, kappa_max, end_threshold):
             return out
     return None
 
 
-def _path_ok(path, cmap, dis_th, kappa_max, end_threshold, tck=None, length=None) -> bool:
+def _path_ok(path, cmap, dis_th, kappa_max, end_threshold) -> bool:
     if np.max(np.abs(path["curvature"])) > kappa_max:
         return False
-    if tck is not None:
-        fine = _resample(tck, length, 0.01)
-        xy = np.column_stack([fine["x"], fine["y"]])
-        s = fine["s"]
-        if np.max(np.abs(fine["curvature"])) > kappa_max:
-            return False
-    else:
-        xy = np.column_stack([path["x"], path["y"]])
-        s = path["s"]
+    xy = np.column_stack([path["x"], path["y"]])
+    s = path["s"]
     th = np.full(len(xy), dis_th)
     if end_threshold is not None:
         # Near start and goal the threshold relaxes to what those points have.

@@ -16,6 +16,9 @@ __all__ = ["PLANNER_OFFSET", "PlannerStats", "RRTStarPlanner", "path_from_plan"]
 
 PLANNER_OFFSET = 3e-3  # s after the scan (after clusterer and tracker)
 
+#: m the robot must move for the stall clock (PlannerParams.stall_time) to restart.
+STALL_DISTANCE = 0.1
+
 
 @dc.dataclass(frozen=True)
 class PlannerStats:
@@ -26,7 +29,7 @@ class PlannerStats:
         last_ms: wall time of the last plan (ms); reporting only, never used for decisions.
         times_ms: wall time of every plan (ms).
         reasons: why each plan was made ("first", "goal", "blocked", "berth", "strayed",
-            "retry").
+            "stalled", "retry").
         goal: the goal the current path leads to.
         berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
             people marked (False: no path did, and it was planned without the berth).
@@ -74,6 +77,11 @@ class RRTStarPlanner(LeafSystem):
     the first step). A path that keeps the berth is checked against it too (a person mapped
     near it makes a replan, reason ``berth``); where no path keeps it (start or goal inside
     it, a passage too narrow), the plan is made without it, and checked without it.
+
+    A robot that has not moved STALL_DISTANCE for ``stall_time`` seconds while it has a path
+    replans from where it stands (reason ``stalled``): the path it has may be one it cannot
+    take any more (e.g. the GVO stopped it short of a wall end after dodging a person, and the
+    way back to the path is blocked, while it is not far enough off to count as strayed).
 
     Where no path leaves within the turn limit of the robot's heading (``no_path``, e.g. the
     robot stopped facing a wall), the plan is made again with the first edge free: the robot
@@ -129,9 +137,16 @@ class RRTStarPlanner(LeafSystem):
         self._planned_people = self.DeclareAbstractState(
             AbstractValue.Make(np.zeros((0, 0), bool))
         )
+        # (t s, x m, y m): when and where the robot last moved STALL_DISTANCE.
+        self._moved = self.DeclareAbstractState(AbstractValue.Make((0.0, np.nan, np.nan)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
         self.DeclareStateOutputPort("path", self._path)
         self.DeclareStateOutputPort("planner_stats", self._stats)
+
+    @property
+    def stall_time(self) -> float:
+        """s without moving STALL_DISTANCE before a replan (PlannerParams.stall_time)."""
+        return self._params.stall_time
 
     def _why(
         self,
@@ -143,6 +158,7 @@ class RRTStarPlanner(LeafSystem):
         goal,
         map_t,
         planned_map_t,
+        still_for: float,
     ) -> str | None:
         if path.status == "none":
             return "first"
@@ -152,6 +168,8 @@ class RRTStarPlanner(LeafSystem):
             return "retry" if map_t > planned_map_t + 0.5 else None
         if _distance_to_path(path, pose[:2]) > self._params.replan_deviation:
             return "strayed"
+        if still_for > self._params.stall_time:
+            return "stalled"
         xy = np.column_stack([path.x, path.y])
         d = np.linalg.norm(xy - pose[:2], axis=1)
         ahead = xy[int(np.argmin(d)) :]
@@ -172,6 +190,13 @@ class RRTStarPlanner(LeafSystem):
         path: Path = context.get_abstract_state(int(self._path)).get_value()
         stats: PlannerStats = context.get_abstract_state(int(self._stats)).get_value()
         planned_map_t = context.get_abstract_state(int(self._map_t)).get_value()
+        t = context.get_time()
+        moved_t, mx, my = context.get_abstract_state(int(self._moved)).get_value()
+        if not np.hypot(pose[0] - mx, pose[1] - my) < STALL_DISTANCE:  # (nan: the first)
+            moved_t = t
+            state.get_mutable_abstract_state(int(self._moved)).set_value(
+                (t, float(pose[0]), float(pose[1]))
+            )
         cmap = ClearanceMap.from_occupancy(
             static_map.occupied(), static_map.origin, static_map.resolution
         )
@@ -192,9 +217,15 @@ class RRTStarPlanner(LeafSystem):
             goal,
             static_map.t,
             planned_map_t,
+            t - moved_t,
         )
         if reason is None:
             return
+        # Every plan restarts the stall clock (a robot that stays stuck replans every
+        # stall_time, not at every scan).
+        state.get_mutable_abstract_state(int(self._moved)).set_value(
+            (t, float(pose[0]), float(pose[1]))
+        )
         berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
         start = time.perf_counter()
         # After a failure, retry on the map as is (no second, berth-keeping search).
