@@ -229,6 +229,9 @@ class GVOParams(_Validated):
     p_th: float = num(0.1, gt=0.0, lt=1.0)  # threshold on the normalised person PDF
     static_margin: float = num(0.05, ge=0.0)  # m, added to the robot radius for static points
     person_margin: float = num(0.25, ge=0.0)  # m, kept between robot and person surfaces
+    # s, a time headway: each action keeps headway x its speed more than person_margin from
+    # people (0: off, the paper's fixed margin; see the README's GVOSelector)
+    headway: float = num(0.0, ge=0.0, le=5.0)
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)

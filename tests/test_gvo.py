@@ -251,3 +251,19 @@ def test_closed_loop_keeps_its_distance_and_reaches_the_goal(name, seed):
     reach = np.min(np.hypot(x - s.robot.goal[0], y - s.robot.goal[1]))
     assert reach <= s.robot.goal_tolerance + 0.01
     assert r.outcome == "success"
+
+
+def test_headway_keeps_a_gap_that_grows_with_speed():
+    """A person stands beside the straight way, 0.5 m between surfaces at the closest point
+    (reached within the 2.7 s people window at both speeds): more than person_margin plus the
+    2.15-sigma reach of p_th (0.25 + at most 0.14 m). Without a headway the straight action is
+    safe at any speed; with 0.3 s, at 1 m/s it must keep 0.3 m more (about 0.66 m: rejected),
+    at 0.25 m/s 0.075 m more (at most 0.46 m: accepted)."""
+    y = 0.5 + 0.3 + PL.robot_radius  # the person's centre: gap + its radius + the robot's
+    tracks = person(0.6, y, 0.0, 0.0, sv=0.02)
+    with_headway = dc.replace(GP, headway=0.3)
+    for v in (1.0, 0.25):
+        assert decide(np.zeros((0, 2)), u_star=(v, 0.0), tracks=tracks).accepted[0]
+    fast = decide(np.zeros((0, 2)), u_star=(1.0, 0.0), tracks=tracks, params=with_headway)
+    slow = decide(np.zeros((0, 2)), u_star=(0.25, 0.0), tracks=tracks, params=with_headway)
+    assert not fast.accepted[0] and slow.accepted[0]

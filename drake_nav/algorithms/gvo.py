@@ -187,8 +187,11 @@ def person_mahalanobis2(
     person_radii: np.ndarray,
     robot_radius: float,
     full_propagation: bool = False,
+    extra_reach: np.ndarray | None = None,
 ) -> np.ndarray:
     """delta^T Sigma(t)^-1 delta (A, K, T) of each track T at the robot's positions (A, K, 2).
+
+    ``extra_reach`` (A,) m is added to the radii per action (the time headway).
 
     Person at t ~ N(mu_p + mu_v t, Sigma(t)), Sigma(t) = Sigma_p + t^2 Sigma_v (the paper), or
     with the cross-covariance: Sigma_p + t (Sigma_pv + Sigma_vp) + t^2 Sigma_v. The offset is
@@ -215,7 +218,10 @@ def person_mahalanobis2(
     dx = pos[:, :, None, 0] - mu32[None, :, :, 0]  # (A, K, T)
     dy = pos[:, :, None, 1] - mu32[None, :, :, 1]
     norm = np.sqrt(dx * dx + dy * dy)
-    reach = (robot_radius + person_radii[None, None, :]).astype(np.float32)
+    reach = robot_radius + person_radii[None, None, :]
+    if extra_reach is not None:
+        reach = reach + np.asarray(extra_reach, float)[:, None, None]
+    reach = reach.astype(np.float32)
     shrink = np.maximum(norm - reach, 0.0) / np.maximum(norm, np.float32(1e-12))
     dx, dy = dx * shrink, dy * shrink
     return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
@@ -344,6 +350,7 @@ def gvo_decide(
             np.asarray(track_radii, float) + params.person_margin,
             platform.robot_radius,
             params.full_propagation,
+            params.headway * np.abs(actions[:, 0]) if params.headway > 0.0 else None,
         )
         bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
