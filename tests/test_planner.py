@@ -674,3 +674,27 @@ def test_a_stalled_robot_replans_from_where_it_stands():
     np.testing.assert_allclose([path.x[0], path.y[0]], moved[:2], atol=1e-9)
     sim.AdvanceTo(2.6)  # the stall clock restarted with the plan
     assert dut.GetOutputPort("planner_stats").Eval(context).plans == 2
+
+
+def _interior_clearance(report, scenario) -> float:
+    """m, the exact clearance of a smoothed path beyond 0.5 m of its ends."""
+    sm = report.result.smooth
+    s = np.arange(0.5, sm["s"][-1] - 0.5, 0.01)
+    pts = np.column_stack([np.interp(s, sm["s"], sm["x"]), np.interp(s, sm["s"], sm["y"])])
+    return float(np.min(static_distance(scenario, pts)))
+
+
+def test_a_roomier_route_within_two_percent_is_preferred(monkeypatch):
+    """GAP: the shortest route grazes the wall's corners at dis_th; one keeping more room is
+    under 2% longer. With the preference the path is that one (more clearance, at most 2%
+    longer, by the exact geometry); without it (tolerance 0), the tighter one."""
+    import drake_nav.algorithms.rrt_star as rrt
+
+    s = scenario_from_string(GAP)
+    roomy = plan_on_scenario(s, seed=0)
+    monkeypatch.setattr(rrt, "ROOM_TOLERANCE", 0.0)
+    tight = plan_on_scenario(s, seed=0)
+    assert roomy.status == tight.status == "ok"
+    assert roomy.path_length <= 1.02 * tight.path_length
+    assert _interior_clearance(roomy, s) >= _interior_clearance(tight, s) + 0.02
+    check_bounds(roomy, s)
