@@ -724,7 +724,6 @@ def plan_path(
             path = shortcut_path(cells, yaw, cmap, th, angle_th, route_ends, strict=True)
             if path is not None and not any(np.array_equal(path, p) for p in grid_paths):
                 grid_paths.append(path)
-    route = grid_paths[0] if grid_paths else None
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
     margin, density = max(1.5, 2 * params.max_edge), params.first_density
     best = None
@@ -745,10 +744,10 @@ def plan_path(
         if g >= 0:
             best = (tree, g)
             break
-        if route is not None:
-            break  # the grid route is a path already: no need to widen
+        if grid_paths:
+            break  # a grid route is a path already: no need to widen
         margin, density = 2 * margin, 2 * density
-    if best is None and route is None:
+    if best is None and not grid_paths:
         return dc.replace(
             empty,
             status="no_path",
@@ -783,14 +782,14 @@ def plan_path(
         return np.all((pts >= lo) & (pts <= hi), axis=1) & in_ellipse
 
     geo = GeodesicBound.build(cmap, start, goal, min(ends)) if params.geodesic_informed else None
-    if geo is not None and len(geo.cells_within(c_best)):
+    cells = int(np.count_nonzero(geo.via <= c_best)) if geo is not None else 0
+    if cells:
         # Beyond the paper: the informed set is also cut to where the geodesic bound admits a
         # path shorter than c_best; the budget is the density times that set's area.
         # Cells are squares: the ellipse is grown by one for them (where c_best ~ c_min it
         # is a sliver no cell lies inside).
         slack = geo.resolution
         cell_sampler = geo.sampler(rng, c_best)
-        cells = len(geo.cells_within(c_best))
         probe = cell_sampler(2000)
         area = cells * geo.resolution**2 * max(float(np.mean(usable(probe, slack))), 0.05)
     else:
@@ -832,8 +831,7 @@ def plan_path(
     for route in routes:
         roomy = shortcut_path(route, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
         tight = shortcut_path(route, yaw, cmap, dis_th, angle_th, ends)
-        length = float(np.sum(np.linalg.norm(np.diff(roomy, axis=0), axis=1)))
-        groups.append((length, [(route, roomy), (route, tight), (route, route)]))
+        groups.append((_length(roomy), [(route, roomy), (route, tight), (route, route)]))
     groups.sort(key=lambda g: g[0])  # stable: on a tie, the informed pass's
     # Among the routes within ROOM_TOLERANCE of the shortest, the roomiest first (1 cm
     # steps; a path that grazes obstacles at dis_th leaves the robot no slack in closed
@@ -915,7 +913,7 @@ def shortcut_path(
     this straightens before the spline (beyond the paper, which smooths the tree's path).
 
     A tree's path passes the checks already, so the next node is always a way on. With
-    ``strict`` (a path from elsewhere, e.g. :func:`grid_route`) that step is checked too, and
+    ``strict`` (a path from elsewhere, e.g. :func:`grid_routes`) that step is checked too, and
     None is returned where no later node passes.
     """
     pts = np.asarray(raw, float)
