@@ -2,14 +2,14 @@
 
     pip install '.[bench]'        # OMPL (the `ompl` wheel on PyPI)
     python benchmarks/planner_vs_ompl.py [--maps 10] [--first-map 0] [--seeds 5] [--ompl-time 0.25]
-                                         [--ompl-runs 5]
+                                         [--ompl-runs 5] [--resolution 0.05]
 
 Maps: 10 x 10 m, 15 random boxes, no walls, start (0.5, 0.5), goal (9.5, 9.5); clearance 0.3 m
 (drake_nav: robot radius 0.2 + margin 0.1), range / largest edge 0.6 m. OMPL's state validity
-is the exact clearance to the boxes; drake_nav plans on a 5 cm grid of them (its clearance is
-conservative by 1.25 cells, 6 cm, so gaps OMPL passes by a few cm are closed to it). A second
-OMPL reference ("OMPL grid") plans on that same grid map, to tell the planner's quality from
-the map's conservatism (its paths are checked only on the grid). Both paths are
+is the exact clearance to the boxes; drake_nav plans on a map of them (`sample_distance`: the
+exact distance at each cell centre less 0.71 cells, 3.5 cm at the default --resolution of
+5 cm). A second OMPL reference ("OMPL grid") plans on that same map, to tell the planner's
+quality from the map's conservatism (its paths are checked only on the map). Both paths are
 checked against the exact boxes every 1 cm. Prints per map: time to first path, total planning
 time, raw and smoothed lengths, clearance violations, max curvature; then the ratios to the
 targets (total <= 250 ms, smoothed length <= 1.03 x OMPL's after --ompl-time seconds).
@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from drake_nav.algorithms.rrt_star import plan_path, rasterize
+from drake_nav.algorithms.rrt_star import plan_path, sample_distance
 from drake_nav.params import PlannerParams
 from drake_nav.scenario import scenario_from_string, static_distance
 from drake_nav.seeding import rng_for
@@ -69,9 +69,9 @@ def violations(scenario, xy: np.ndarray) -> int:
     return int(np.sum(static_distance(scenario, pts) <= CLEARANCE))
 
 
-def run_ours(scenario, seed: int):
+def run_ours(scenario, seed: int, resolution: float):
     params = dc.replace(PlannerParams(), clearance_margin=CLEARANCE - ROBOT_RADIUS)
-    cmap = grid_map(scenario)
+    cmap = grid_map(scenario, resolution)
     start = time.perf_counter()
     r = plan_path(
         np.array([*START, np.pi / 4]),
@@ -98,9 +98,10 @@ def run_ours(scenario, seed: int):
     )
 
 
-def grid_map(scenario):
-    """The 5 cm clearance map drake_nav plans on (conservative by 1.25 cells)."""
-    return rasterize(lambda p: static_distance(scenario, p), [0, 0, 10, 10], 0.05, 0.5)
+def grid_map(scenario, resolution: float):
+    """The clearance map drake_nav plans on: the boxes' exact distance sampled at the cell
+    centres (conservative by 0.71 cells, 3.5 cm at 5 cm)."""
+    return sample_distance(lambda p: static_distance(scenario, p), [0, 0, 10, 10], resolution, 0.5)
 
 
 def run_ompl(scenario, budget_s: float, cmap=None):
@@ -191,7 +192,12 @@ def main() -> None:
     parser.add_argument(
         "--ompl-runs", type=int, default=5, help="OMPL runs per map (the median is the reference)"
     )
+    parser.add_argument(
+        "--resolution", type=float, default=0.05, help="m, cell size of drake_nav's map"
+    )
     args = parser.parse_args()
+    if not 0.005 <= args.resolution <= 0.2:
+        parser.error(f"--resolution: {args.resolution} m is outside [0.005, 0.2]")
     try:
         from ompl import util as ou
     except ImportError:
@@ -207,7 +213,7 @@ def main() -> None:
     ratios, grid_ratios, totals, failures = [], [], [], []
     for k in range(args.first_map, args.first_map + args.maps):
         scenario = random_map(k)
-        runs_ours = [run_ours(scenario, seed) for seed in range(args.seeds)]
+        runs_ours = [run_ours(scenario, seed, args.resolution) for seed in range(args.seeds)]
         failed = [seed for seed, r in enumerate(runs_ours) if r["status"] != "ok"]
         failures += [(k, seed, runs_ours[seed]["status"]) for seed in failed]
         mine = [r for r in runs_ours if r["status"] == "ok"]
@@ -236,7 +242,7 @@ def main() -> None:
         )
         ratio = ours["smooth"] / theirs["length"]
         ratios.append(ratio)
-        cmap = grid_map(scenario)
+        cmap = grid_map(scenario, args.resolution)
         on_grid = [run_ompl(scenario, args.ompl_time, cmap) for _ in range(args.ompl_runs)]
         grid_lengths = [r["length"] for r in on_grid if r["status"] == "ok"]
         grid_length = float(np.median(grid_lengths)) if grid_lengths else np.nan

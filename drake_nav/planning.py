@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from drake_nav.algorithms.rrt_star import PlanResult, plan_path, rasterize
+from drake_nav.algorithms.rrt_star import PlanResult, plan_path, sample_distance
 from drake_nav.scenario import Scenario, static_distance
 from drake_nav.seeding import rng_for
 
@@ -50,7 +50,9 @@ class PlanReport:
 def plan_on_scenario(scenario: Scenario, seed: int = 0, resolution: float = 0.05) -> PlanReport:
     """Plan once from the scenario's start to its goal on its known static geometry."""
     p = scenario.params
-    cmap = rasterize(lambda pts: static_distance(scenario, pts), scenario.world.bounds, resolution)
+    cmap = sample_distance(
+        lambda pts: static_distance(scenario, pts), scenario.world.bounds, resolution
+    )
     rng = rng_for(seed + p.planner.seed, "planner", 0)
     start = time.perf_counter()
     result = plan_path(

@@ -1,6 +1,7 @@
 """RRTStarPlanner (paper Algorithm 1): geometry judged against the exact obstacles."""
 
 import dataclasses as dc
+import itertools
 import json
 import time
 
@@ -13,9 +14,11 @@ from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_star import (
     ClearanceMap,
     GeodesicBound,
+    fillet_path,
     grid_routes,
     plan_path,
     rasterize,
+    sample_distance,
     sample_ellipse,
 )
 from drake_nav.cli import main
@@ -698,3 +701,70 @@ def test_a_roomier_route_within_two_percent_is_preferred(monkeypatch):
     assert roomy.path_length <= 1.02 * tight.path_length
     assert _interior_clearance(roomy, s) >= _interior_clearance(tight, s) + 0.02
     check_bounds(roomy, s)
+
+
+def test_a_map_of_known_geometry_is_a_tighter_lower_bound():
+    """`sample_distance` (the exact distance at each cell centre, slack 0.71 cells) and the
+    occupancy map (`rasterize`, slack 1.42 cells) never say more than the exact clearance
+    (20,000 random points); the first is at most 1.42 cells (0.71 to the centre, 0.71 of
+    slack) below it, and on average more than a cell above the occupancy map."""
+    s = scenario_from_string(CLUTTER)
+    exact = lambda p: static_distance(s, p)  # noqa: E731
+    known = sample_distance(exact, s.world.bounds, 0.05)
+    occupancy = rasterize(exact, s.world.bounds, 0.05)
+    pts = np.random.default_rng(0).uniform([0.0, 0.0], [10.0, 8.0], (20000, 2))
+    truth = np.maximum(exact(pts), 0.0)
+    got, occ = known.clearance(pts), occupancy.clearance(pts)
+    assert np.all(got <= truth) and np.all(occ <= truth)
+    away = truth > 0.2
+    assert np.max(truth[away] - got[away]) <= 1.4143 * 0.05
+    assert np.mean(got[away] - occ[away]) > 0.05
+    assert known.clearance_at(*pts[7]) == got[7]
+    with pytest.raises(ValueError, match="distance: must be a 2-D array of finite"):
+        ClearanceMap.from_distance(np.full((3, 3), np.nan), [0.0, 0.0], 0.05)
+
+
+@pytest.mark.parametrize("text", [GAP, CLUTTER])
+def test_every_step_of_a_grid_route_keeps_its_threshold(text):
+    """A route's steps, not only its cells, keep the threshold on the map: a knight's move
+    (1, 2) crosses two cells between its ends, and those count (checked every 5 mm, off the
+    cell corners a diagonal touches)."""
+    s = scenario_from_string(text)
+    cmap = rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05, 0.5)
+    start, goal = np.array(s.robot.start[:2]), np.array(s.robot.goal)
+    variants = [(DIS_TH, 0.0), (DIS_TH, 0.1), (DIS_TH + 0.05, 0.1)]
+    for (threshold, _), route in zip(
+        variants, grid_routes(cmap, start, goal, variants), strict=True
+    ):
+        inner = route[1:-1]  # the ends are the start and goal, not cell centres
+        a, b = inner[:-1], inner[1:]
+        t = (np.arange(20) + 0.5) / 20
+        pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
+        assert np.all(cmap.clearance(pts.reshape(-1, 2)) > threshold)
+
+
+def test_a_fillet_keeps_corners_closer_than_its_merge_distance():
+    """Two corners 0.3 m apart (a 20 degree turn each): with the merge distance of 2 cm the
+    fillet keeps both and stays within radius (1 / cos(turn / 2) - 1) of the polyline; with
+    the default (0.385 m at this radius) one corner is dropped and the path leaves it by
+    more."""
+    radius = 0.267
+    turn = np.deg2rad(20.0)
+    c1 = np.array([2.0, 0.0])
+    c2 = c1 + 0.3 * np.array([np.cos(turn), np.sin(turn)])
+    end = c2 + 2.0 * np.array([np.cos(2 * turn), np.sin(2 * turn)])
+    poly = np.array([[0.0, 0.0], c1, c2, end])
+
+    def off(path):  # largest distance from the fillet's points to the polyline
+        p = np.column_stack([path["x"], path["y"]])
+        d = np.full(len(p), np.inf)
+        for a, b in itertools.pairwise(poly):
+            t = np.clip((p - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            d = np.minimum(d, np.linalg.norm(p - (a + t[:, None] * (b - a)), axis=1))
+        return float(np.max(d))
+
+    kept = fillet_path(poly, radius, 0.05, merge=0.02)
+    merged = fillet_path(poly, radius, 0.05)
+    assert off(kept) <= radius * (1.0 / np.cos(turn / 2) - 1.0) + 1e-3
+    assert off(merged) > 2 * off(kept)
+    assert np.max(np.abs(kept["curvature"])) <= 1.0 / radius + 1e-9

@@ -34,6 +34,7 @@ Beyond the paper (each a PlannerParams switch; all off is Algorithm 1 as written
 """
 
 import dataclasses as dc
+import functools
 import itertools
 import math
 import time
@@ -55,25 +56,40 @@ __all__ = [
     "rasterize",
     "reachable",
     "rrt_star",
+    "sample_distance",
     "sample_ellipse",
     "shortcut_path",
     "smooth_path",
 ]
 
 
+#: Half a square cell's diagonal, in cells (rounded up): the farthest a point is from its
+#: cell's centre.
+_HALF_DIAGONAL = 0.70711
+
+
 @dc.dataclass(frozen=True)
 class ClearanceMap:
     """Distance to the nearest obstacle over a grid (rows y, columns x).
 
-    ``clearance(p)`` is the distance from p's cell centre to the nearest occupied cell centre,
-    less 1.25 cells (p is within 0.71 cells of its centre, and an occupied cell's centre within
-    half a cell of the surface): never more than the true distance to the obstacle's surface.
+    ``clearance(p)`` is the distance stored at p's cell, less ``slack``: never more than the
+    true distance from p to the obstacles' surface. Two kinds of map:
+
+    - :meth:`from_occupancy` (the lidar's map): the distance from each cell centre to the
+      nearest occupied cell centre, slack 1.42 cells: p is within 0.71 cells of its cell's
+      centre, and (every cell that holds a piece of an obstacle being occupied) the surface
+      point nearest p within 0.71 cells of an occupied cell's centre.
+    - :meth:`from_distance` (known geometry, ``drake-nav plan`` and the benchmark): the exact
+      distance to the surface sampled at each cell centre, slack 0.71 cells (the distance is
+      1-Lipschitz and p is within 0.71 cells of its centre).
+
     Points outside the grid have clearance 0.
     """
 
     origin: np.ndarray  # (2,) m
     resolution: float  # m
-    distance: np.ndarray  # (H, W) m, cell centre to nearest occupied cell centre
+    distance: np.ndarray  # (H, W) m, at each cell centre (see the two kinds above)
+    slack: float  # m, taken off ``distance`` for a bound on the true clearance
 
     @classmethod
     def from_occupancy(cls, occupied: np.ndarray, origin, resolution: float) -> "ClearanceMap":
@@ -82,7 +98,17 @@ class ClearanceMap:
             dist = np.full(occ.shape, np.inf)
         else:
             dist = ndimage.distance_transform_edt(~occ) * resolution
-        return cls(np.asarray(origin, float), float(resolution), dist)
+        return cls(
+            np.asarray(origin, float), float(resolution), dist, 2 * _HALF_DIAGONAL * resolution
+        )
+
+    @classmethod
+    def from_distance(cls, distance: np.ndarray, origin, resolution: float) -> "ClearanceMap":
+        """A map from the true (signed) distance to the obstacles at each cell centre (m)."""
+        dist = np.asarray(distance, float)
+        if dist.ndim != 2 or not np.all(np.isfinite(dist) | (dist == np.inf)):
+            raise ValueError("distance: must be a 2-D array of finite values or +inf")
+        return cls(np.asarray(origin, float), float(resolution), dist, _HALF_DIAGONAL * resolution)
 
     def with_berth(self, movable: np.ndarray, berth: float) -> "ClearanceMap":
         """This map with the occupied cells in ``movable`` kept ``berth`` (m) farther away.
@@ -98,17 +124,22 @@ class ClearanceMap:
             )
         if berth <= 0.0 or not movable.any():
             return self
-        d_movable = ClearanceMap.from_occupancy(movable, self.origin, self.resolution).distance
+        moved = ClearanceMap.from_occupancy(movable, self.origin, self.resolution)
+        # Shifted to this map's slack, so its clearance bound holds for both.
+        d_movable = moved.distance - (moved.slack - self.slack)
         return dc.replace(self, distance=np.minimum(self.distance, d_movable - berth))
+
+    @functools.cached_property
+    def _padded(self) -> np.ndarray:
+        """max(distance - slack, 0) with a border of zeros (the clearance off the grid)."""
+        return np.pad(np.maximum(self.distance - self.slack, 0.0), 1)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
         p = np.atleast_2d(np.asarray(points, float))
-        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
+        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64) + 1
         h, w = self.distance.shape
-        inside = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)
-        out = np.zeros(len(p))
-        out[inside] = self.distance[ij[inside, 1], ij[inside, 0]] - 1.25 * self.resolution
-        return np.maximum(out, 0.0)
+        np.clip(ij, 0, (w + 1, h + 1), out=ij)  # off the grid: the zero border
+        return self._padded[ij[:, 1], ij[:, 0]]
 
     def clearance_at(self, x: float, y: float) -> float:
         """:meth:`clearance` of one point, without numpy's per-call overhead."""
@@ -117,7 +148,18 @@ class ClearanceMap:
         h, w = self.distance.shape
         if i < 0 or j < 0 or i >= h or j >= w:
             return 0.0
-        return max(float(self.distance[i, j]) - 1.25 * self.resolution, 0.0)
+        return max(float(self.distance[i, j]) - self.slack, 0.0)
+
+    def _all_clear(self, a, b, th, spacing: float) -> np.ndarray:
+        """(M,) bool: every sample of a[i] -> b[i], each at most spacing (m) apart, ends
+        included, clears th[i]."""
+        n = np.ceil(np.linalg.norm(b - a, axis=1) / spacing).astype(np.int64) + 1
+        seg = np.repeat(np.arange(len(a)), n)
+        k = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
+        t = k / np.maximum(n[seg] - 1, 1)
+        pts = a[seg] + (b - a)[seg] * t[:, None]
+        fails = self.clearance(pts) <= th[seg]
+        return np.bincount(seg, weights=fails, minlength=len(a)) == 0
 
     def segments_free(self, a: np.ndarray, b: np.ndarray, threshold) -> np.ndarray:
         """(M,) bool: segments a[i] -> b[i] keep clearance > threshold (every half cell).
@@ -134,31 +176,19 @@ class ClearanceMap:
         todo = np.flatnonzero(~out & (ca > th) & (cb > th))
         if len(todo) == 0:
             return out
-        a, b, th, length = a[todo], b[todo], th[todo], length[todo]
-        steps = int(max(np.ceil(length.max() / (0.5 * self.resolution)), 1))
-        if steps > 32 and len(a) > 1:
-            # Long segments, several of them: most fail somewhere; a coarse pass (every 8th
-            # sample) drops those cheaply before the full check of the rest.
-            t = np.linspace(0.0, 1.0, steps // 8 + 1)
-            pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
-            coarse = self.clearance(pts.reshape(-1, 2)).reshape(len(a), len(t))
-            alive = np.all(coarse > th[:, None], axis=1)
+        a, b, th = a[todo], b[todo], th[todo]
+        if len(a) > 1 and length[todo].max() > 16 * self.resolution:
+            # Long segments, several of them: most fail somewhere; a coarse pass (every 4
+            # cells) drops those cheaply before the full check of the rest.
+            alive = self._all_clear(a, b, th, 4.0 * self.resolution)
             todo, a, b, th = todo[alive], a[alive], b[alive], th[alive]
             if len(a) == 0:
                 return out
-        t = np.linspace(0.0, 1.0, steps + 1)
-        pts = a[:, None, :] + (b - a)[:, None, :] * t[None, :, None]
-        clear = self.clearance(pts.reshape(-1, 2)).reshape(len(a), steps + 1)
-        out[todo] = np.all(clear > th[:, None], axis=1)
+        out[todo] = self._all_clear(a, b, th, 0.5 * self.resolution)
         return out
 
 
-def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
-    """A clearance map from a signed distance function (N, 2) -> (N,) over bounds + margin.
-
-    Cells whose centre is within half a cell of an obstacle (distance <= resolution / 2) are
-    occupied.
-    """
+def _cell_centres(bounds, resolution: float, margin: float):
     x0, y0, x1, y1 = bounds
     origin = np.array([x0 - margin, y0 - margin])
     cols = int(np.ceil((x1 - x0 + 2 * margin) / resolution))
@@ -166,13 +196,36 @@ def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> Cl
     xs = origin[0] + (np.arange(cols) + 0.5) * resolution
     ys = origin[1] + (np.arange(rows) + 0.5) * resolution
     X, Y = np.meshgrid(xs, ys)
-    d = np.asarray(distance_fn(np.column_stack([X.ravel(), Y.ravel()]))).reshape(rows, cols)
-    return ClearanceMap.from_occupancy(d <= resolution / 2, origin, resolution)
+    return origin, np.column_stack([X.ravel(), Y.ravel()]), (rows, cols)
+
+
+def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
+    """An occupancy clearance map from a signed distance function (N, 2) -> (N,) over
+    bounds + margin (the kind of map the lidar gives).
+
+    Cells whose centre is within half a cell's diagonal of an obstacle are occupied: every
+    cell that holds a piece of one (the condition :meth:`ClearanceMap.from_occupancy`'s bound
+    needs).
+    """
+    origin, pts, shape = _cell_centres(bounds, resolution, margin)
+    d = np.asarray(distance_fn(pts)).reshape(shape)
+    return ClearanceMap.from_occupancy(d <= _HALF_DIAGONAL * resolution, origin, resolution)
+
+
+def sample_distance(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
+    """A clearance map of known geometry: the signed distance function (N, 2) -> (N,) (the
+    true Euclidean distance to the obstacles' surface, 1-Lipschitz) sampled at the cell
+    centres over bounds + margin, slack 0.71 cells instead of the occupancy map's 1.42 plus
+    the occupancy's own growth of the obstacles (up to 0.71 cells)."""
+    origin, pts, shape = _cell_centres(bounds, resolution, margin)
+    return ClearanceMap.from_distance(
+        np.asarray(distance_fn(pts)).reshape(shape), origin, resolution
+    )
 
 
 def reachable(cmap: ClearanceMap, start: np.ndarray, goal: np.ndarray, threshold: float) -> bool:
     """Whether start and goal lie in one connected region of cells with clearance > threshold."""
-    free = cmap.distance - 1.25 * cmap.resolution > threshold
+    free = cmap.distance - cmap.slack > threshold
     labels, _ = ndimage.label(free)
     ij = np.floor((np.array([start, goal]) - cmap.origin) / cmap.resolution).astype(int)
     h, w = free.shape
@@ -190,6 +243,14 @@ BOUND_MAX_CELLS = 15000
 
 #: 16-neighbour moves (di, dj) of the geodesic grid (the other half by symmetry).
 _MOVES = ((0, 1), (1, 0), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1))
+
+#: The cells (offsets from its start cell) a knight's move crosses between its two ends.
+_CROSSED = {
+    (1, 2): ((0, 1), (1, 1)),
+    (1, -2): ((0, -1), (1, -1)),
+    (2, 1): ((1, 0), (1, 1)),
+    (2, -1): ((1, 0), (1, -1)),
+}
 
 #: Worst-case ratio of a 16-neighbour grid path to the straight line it follows in free space:
 #: 1 / cos(26.57 deg / 2), the widest angle between two moves is atan(1/2).
@@ -209,8 +270,8 @@ class _GeoGrid:
     res: float  # m
     shape: tuple[int, int]
     origin: np.ndarray  # (2,) m
-    rows: np.ndarray  # (E,) flat cell indices
-    cols: np.ndarray  # (E,)
+    cols: np.ndarray  # (E,) flat cell index each edge leads to, in CSR order
+    indptr: np.ndarray  # (cells + 1,) CSR row pointers (edges from each cell)
     length: np.ndarray  # (E,) m
     clear: np.ndarray  # (E,) m
     ends: list  # flat indices of the start and goal cells
@@ -228,40 +289,48 @@ class _GeoGrid:
         blocks = padded.reshape(hh, k, ww, k)
         pooled = blocks.max(axis=(1, 3)) if optimistic else blocks.min(axis=(1, 3))
         res = cmap.resolution * k
-        clear = pooled - 1.25 * cmap.resolution
+        clear = pooled - cmap.slack
         ends = np.floor((np.array([start, goal], float) - cmap.origin) / res).astype(np.int64)
         ends = np.clip(ends, 0, [ww - 1, hh - 1])
         clear[ends[:, 1], ends[:, 0]] = np.inf
-        free = clear > floor
         idx = np.arange(hh * ww).reshape(hh, ww)
         rows, cols, length, edge_clear = [], [], [], []
         for di, dj in _MOVES:
             j0, j1 = max(0, -dj), ww - max(0, dj)
             a = (slice(0, hh - di), slice(j0, j1))
             b = (slice(di, hh), slice(j0 + dj, j1 + dj))
-            ok = free[a] & free[b]
+            c = np.minimum(clear[a], clear[b])
+            # A knight's move (1, 2) crosses two more cells between its ends (a diagonal
+            # only touches its side cells' shared corner): its clearance is theirs too. Not
+            # for an optimistic grid, a lower bound: there a path may pass those cells by.
+            for mi, mj in () if optimistic else _CROSSED.get((di, dj), ()):
+                c = np.minimum(c, clear[mi : hh - di + mi, j0 + mj : j1 + mj])
+            ok = c > floor
             rows.append(idx[a][ok])
             cols.append(idx[b][ok])
             length.append(np.full(int(ok.sum()), math.hypot(di, dj) * res))
-            edge_clear.append(np.minimum(clear[a][ok], clear[b][ok]))
+            edge_clear.append(c[ok])
         flat = [int(idx[ends[0, 1], ends[0, 0]]), int(idx[ends[1, 1], ends[1, 0]])]
         cat = np.concatenate
+        rows, cols = cat(rows), cat(cols)
+        # Edges in CSR order once: each graph() only fills in the weights.
+        order = np.argsort(rows, kind="stable")
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=hh * ww))])
         return cls(
             float(res), (hh, ww), np.asarray(cmap.origin, float),
-            cat(rows), cat(cols), cat(length), cat(edge_clear), flat,
+            cols[order], indptr, cat(length)[order], cat(edge_clear)[order], flat,
         )  # fmt: skip
 
     def graph(self, threshold: float, room: float = 0.0) -> sparse.csr_matrix:
         """The edges whose cells clear threshold (m); with room > 0, an edge with less than
         threshold + room costs up to twice its length (linearly, at the threshold): a
         costmap's inflation, so the shortest path keeps away from obstacles where that costs
-        little."""
-        ok = self.clear > threshold
-        weight = self.length[ok]
+        little. Edges that do not clear it weigh inf (no path crosses them)."""
+        weight = np.where(self.clear > threshold, self.length, np.inf)
         if room > 0.0:
-            weight = weight * (1.0 + np.clip((threshold + room - self.clear[ok]) / room, 0, 1))
+            weight = weight * (1.0 + np.clip((threshold + room - self.clear) / room, 0, 1))
         n = self.shape[0] * self.shape[1]
-        return sparse.csr_matrix((weight, (self.rows[ok], self.cols[ok])), shape=(n, n))
+        return sparse.csr_matrix((weight, self.cols, self.indptr), shape=(n, n))
 
     def centres(self, flat: np.ndarray) -> np.ndarray:
         i, j = np.divmod(np.asarray(flat), self.shape[1])
@@ -715,15 +784,15 @@ def plan_path(
     # pass's: a bound c_best, a candidate route, and the first pass need not widen to find one.
     grid_paths = []
     if params.grid_route:
-        variants = [(dis_th + keep + ROUTE_CELL_ROOM, inflation) for keep, inflation in ROUTES]
+        variants = [(dis_th + keep, inflation) for keep, inflation in ROUTES]
         for (keep, _), cells in zip(ROUTES, grid_routes(cmap, start, goal, variants), strict=True):
             if cells is None:
                 continue
             th = dis_th + keep
             route_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
             path = shortcut_path(cells, yaw, cmap, th, angle_th, route_ends, strict=True)
-            if path is not None and not any(np.array_equal(path, p) for p in grid_paths):
-                grid_paths.append(path)
+            if path is not None and not any(np.array_equal(path, p) for p, *_ in grid_paths):
+                grid_paths.append((path, cells, th))
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
     margin, density = max(1.5, 2 * params.max_edge), params.first_density
     best = None
@@ -758,12 +827,13 @@ def plan_path(
     first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
     # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
     # checks, or the grid route): a valid bound; the tighter it is, the smaller the ellipse.
-    known = []  # (length, shortcut path, path it came from)
+    known = []  # (length, shortcut path, path it came from, threshold it was shortcut at)
     if best is not None:
         first_raw = best[0].path_to(best[1])
         first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
-        known.append((_length(first_short), first_short, first_raw))
-    known.extend((_length(path), path, path) for path in grid_paths)
+        known.append((_length(first_short), first_short, first_raw, dis_th))
+    # A grid route's origin is its cell chain: shortcut again for the candidates below.
+    known.extend((_length(path), path, cells, th) for path, cells, th in grid_paths)
     known.sort(key=lambda k: k[0])
     c_best = known[0][0]
     c_min = float(np.linalg.norm(goal - start))
@@ -822,17 +892,28 @@ def plan_path(
     # one through the same gaps, and shorter once shortcut). Candidates, (tree path it came
     # from, path to smooth): the shorter route first (shortcut with room, without, not at all),
     # the other where its corners leave a spline no room.
+    # (tree path or grid chain, its shortcut, the threshold of that shortcut: dis_th, or more
+    # for a grid route that keeps more): the known routes' are computed.
     routes = []
     if g2 >= 0:
         informed_raw = tree2.path_to(g2)
-        routes.append(informed_raw)
-    routes.extend(raw for _, _, raw in known)
-    groups = []
-    for route in routes:
-        roomy = shortcut_path(route, yaw, cmap, dis_th + SMOOTHING_ROOM, angle_th, ends)
-        tight = shortcut_path(route, yaw, cmap, dis_th, angle_th, ends)
-        groups.append((_length(roomy), [(route, roomy), (route, tight), (route, route)]))
-    groups.sort(key=lambda g: g[0])  # stable: on a tie, the informed pass's
+        informed_short = shortcut_path(informed_raw, yaw, cmap, dis_th, angle_th, ends)
+        routes.append((informed_raw, informed_short, dis_th))
+    routes.extend((raw, short, th) for _, short, raw, th in known)
+    routes.sort(key=lambda r: _length(r[1]))  # stable: on a tie, the informed pass's
+
+    def group(route, tight, th):
+        """(roomy length, candidates): shortcut with room, without, not at all."""
+        th_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
+        roomy = shortcut_path(route, yaw, cmap, th + SMOOTHING_ROOM, angle_th, th_ends)
+        return _length(roomy), [(route, roomy), (route, tight), (route, route)]
+
+    # The routes near the shortest are grouped now; a longer one only if every nearer one
+    # fails to smooth (its shortcuts are most of the cost on a long grid chain).
+    near = _length(routes[0][1]) * (1.0 + ROOM_TOLERANCE) ** 2
+    groups = [group(*r) for r in routes if _length(r[1]) <= near]
+    later = (group(*r) for r in routes if _length(r[1]) > near)
+    groups.sort(key=lambda g: g[0])  # stable
     # Among the routes within ROOM_TOLERANCE of the shortest, the roomiest first (1 cm
     # steps; a path that grazes obstacles at dis_th leaves the robot no slack in closed
     # loop, where the GVO may push it off the path toward them).
@@ -844,11 +925,11 @@ def plan_path(
     groups.remove(roomiest)
     groups.insert(0, roomiest)
     raw, smooth = groups[0][1][0][0], None
-    for _, group in groups:
+    for _, candidates in itertools.chain(groups, later):
         # A route's splines, then its fillets (straight lines and arcs: the curvature bound by
         # construction), before a longer route's.
         unique = []
-        for origin, candidate in group:
+        for origin, candidate in candidates:
             if not any(np.array_equal(candidate, c) for _, c in unique):
                 unique.append((origin, candidate))
         for origin, candidate in unique:
@@ -859,9 +940,14 @@ def plan_path(
         for origin, candidate in unique:
             if smooth is not None:
                 break
-            out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing)
-            if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
-                smooth, raw = out, origin
+            # Nodes merged where the fillets do not fit otherwise (merging moves the path).
+            for merge in (FILLET_MERGE, None):
+                out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing, merge)
+                if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
+                    smooth, raw = out, origin
+                    break
+            if smooth is not None:
+                break
         if smooth is not None:
             break
     if smooth is None:
@@ -925,14 +1011,14 @@ def shortcut_path(
     last = len(pts) - 1
     step = np.diff(pts, axis=0)
     step_angle = np.arctan2(step[:, 1], step[:, 0])  # raw node j -> j + 1
-    while i < last:
-        # The later nodes from the farthest, in batches (of growing size: a long route's
-        # farthest visible node is rarely among the nearest): turns, then segments.
-        chosen = -1 if strict else i + 1
-        todo = np.arange(last, i if strict else i + 1, -1)
+
+    def farthest(i: int, heading: float | None, among: np.ndarray) -> int:
+        """The farthest of the later nodes ``among`` (descending) that passes, or -1: in
+        batches of growing size (a long route's farthest visible node is rarely among the
+        nearest), turns first, then segments."""
         size = 32
-        while len(todo):
-            js, todo = todo[:size], todo[size:]
+        while len(among):
+            js, among = among[:size], among[size:]
             size *= 4
             v = pts[js] - pts[i]
             ang = np.arctan2(v[:, 1], v[:, 0])
@@ -949,8 +1035,13 @@ def shortcut_path(
                 thr = np.full(len(cand), th_start)
             free = cmap.segments_free(np.repeat(pts[i][None], len(cand), 0), pts[js[cand]], thr)
             if free.any():
-                chosen = int(js[cand[np.argmax(free)]])  # the farthest that passes
-                break
+                return int(js[cand[np.argmax(free)]])
+        return -1
+
+    while i < last:
+        chosen = farthest(i, heading, np.arange(last, i if strict else i + 1, -1))
+        if chosen < 0 and not strict:
+            chosen = i + 1
         if chosen < 0:
             return None
         v = pts[chosen] - pts[i]
@@ -960,18 +1051,24 @@ def shortcut_path(
     return np.array(out)
 
 
-def fillet_path(pts: np.ndarray, radius: float, spacing: float) -> dict | None:
+def fillet_path(
+    pts: np.ndarray, radius: float, spacing: float, merge: float | None = None
+) -> dict | None:
     """The polyline with each corner replaced by a circular arc of ``radius`` (a fillet).
 
     Curvature is 0 on the straights and 1 / radius on the arcs, so the curvature bound holds
     by construction; the arc cuts inside each corner by ``radius (1 / cos(turn / 2) - 1)``.
-    Returns None when a fillet does not fit between its neighbours.
+    Nodes closer than ``merge`` (m; default a fillet's reach at a 60 degree turn, x 1.25) to
+    the last kept one are dropped first (the tree's steered nodes can be very close; dropping
+    one moves the path off it). Returns None when a fillet does not fit between its
+    neighbours.
     """
     p = np.asarray(pts, float)
-    # Merge nodes closer than a fillet's reach (the tree's steered nodes can be very close).
+    if merge is None:
+        merge = 2.5 * radius * np.tan(np.pi / 6)
     merged = [p[0]]
     for q in p[1:-1]:
-        if np.linalg.norm(q - merged[-1]) >= 2.5 * radius * np.tan(np.pi / 6):
+        if np.linalg.norm(q - merged[-1]) >= merge:
             merged.append(q)
     merged.append(p[-1])
     p = np.array(merged)
@@ -1042,19 +1139,18 @@ STEER_TURN = 0.9
 #: Tries of the first pass, each with a box twice as wide and twice the density.
 FIRST_PASS_TRIES = 5
 
-#: The grid routes tried, (keep, inflation) m: the straightened route keeps dis_th + keep (its
-#: cells ROUTE_CELL_ROOM more); edges with less than that + inflation cost more (see
-#: :func:`grid_routes`). From the shortest, which may hug corners too closely for a spline, to
-#: ones that keep away from obstacles.
+#: The grid routes tried, (keep, inflation) m: the straightened route keeps dis_th + keep,
+#: and so do its cells and the steps between them; edges with less than that + inflation cost
+#: more (see :func:`grid_routes`). From the shortest, which may hug corners too closely for a
+#: spline, to ones that keep away from obstacles.
 ROUTES = ((0.0, 0.0), (0.0, 0.1), (0.05, 0.1), (0.1, 0.2))
-
-#: m, the grid routes' cells keep this more than their segments must (a segment between two
-#: cell centres that clear a threshold may dip under it between them).
-ROUTE_CELL_ROOM = 0.025
 
 #: Routes at most this fraction longer than the shortest candidate may be taken for more
 #: clearance.
 ROOM_TOLERANCE = 0.02
+
+#: m, nodes closer than this are merged before the first fillet tried.
+FILLET_MERGE = 0.02
 
 #: m of extra clearance the shortcut path keeps, so that smoothing can round its corners.
 SMOOTHING_ROOM = 0.05
