@@ -232,6 +232,10 @@ class GVOParams(_Validated):
     # s, a time headway: each action keeps headway x its speed more than person_margin from
     # people (0: off, the paper's fixed margin; see the README's GVOSelector)
     headway: float = num(0.0, ge=0.0, le=5.0)
+    # s, a time headway toward people who stand (tracks not moving), who may walk off across
+    # the path at any moment: standing_headway x the action's speed more (0: off; see the
+    # README's GVOSelector)
+    standing_headway: float = num(0.0, ge=0.0, le=5.0)
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)

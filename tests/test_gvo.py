@@ -267,3 +267,106 @@ def test_headway_keeps_a_gap_that_grows_with_speed():
     fast = decide(np.zeros((0, 2)), u_star=(1.0, 0.0), tracks=tracks, params=with_headway)
     slow = decide(np.zeros((0, 2)), u_star=(0.25, 0.0), tracks=tracks, params=with_headway)
     assert not fast.accepted[0] and slow.accepted[0]
+
+
+def test_standing_headway_slows_the_robot_only_beside_people_who_stand():
+    """A person 0.6 m between surfaces beside the straight way (closest point reached within
+    the people window). Standing, with standing_headway 0.5 s: at 1 m/s the straight action
+    must keep 0.5 m more than person_margin + the p_th reach (about 0.89 m: rejected), at
+    0.25 m/s 0.125 m more (at most 0.53 m: accepted). The same track flagged walking (its
+    velocity still zero) gets no extra reach (accepted at 1 m/s); without flags every track
+    counts as walking (the paper's GVO)."""
+    y = 0.6 + 0.3 + PL.robot_radius
+    tracks = person(0.6, y, 0.0, 0.0, sv=0.02)
+    params = dc.replace(GP, standing_headway=0.5)
+
+    def at(v, moving):
+        return gvo_decide(
+            ORIGIN, np.array([v, 0.0]), np.zeros((0, 2)), *tracks, params, PL,
+            track_moving=moving,
+        )  # fmt: skip
+
+    stands, walks = np.array([False]), np.array([True])
+    assert not at(1.0, stands).accepted[0]
+    assert at(0.25, stands).accepted[0]
+    assert at(1.0, walks).accepted[0]
+    assert at(1.0, None).accepted[0]
+    with pytest.raises(ValueError, match=r"track_moving: shape \(2,\), expected \(1,\)"):
+        at(1.0, np.array([True, False]))
+
+
+def test_system_slows_beside_a_track_that_stands_and_not_one_that_walks():
+    """GVOSelector passes the tracks' moving flags: the same person beside the way (as
+    above), flagged standing, slows the robot below 1 m/s; flagged walking, it is followed at
+    1 m/s (standing_headway 0.5 s; the default, 0, is off)."""
+    y = 0.6 + 0.3 + PL.robot_radius
+    m, c, r = person(0.6, y, 0.0, 0.0, sv=0.02)
+    commands = []
+    for moving in (False, True):
+        dut = GVOSelector(dc.replace(GP, standing_headway=0.5), PL, 1.0 / 15.0)
+        context = dut.CreateDefaultContext()
+        dut.GetInputPort("reference_action").FixValue(context, np.array([1.0, 0.0]))
+        dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
+        dut.GetInputPort("robot_velocity").FixValue(context, np.array([1.0, 0.0]))
+        dut.GetInputPort("static_points").FixValue(context, np.zeros((0, 2)))
+        tracks = Tracks([3], m, c, [5.0], [50], [0], [moving], [True], radii=r)
+        dut.GetInputPort("tracks").FixValue(context, tracks)
+        Simulator(dut, context).AdvanceTo(0.01)
+        commands.append(dut.GetOutputPort("command").Eval(context))
+    standing, walking = commands
+    assert standing[0] < 0.9
+    np.testing.assert_allclose(walking, [1.0, 0.0])
+
+
+def _at_rest(points, u_star):
+    return gvo_decide(
+        ORIGIN, np.asarray(u_star, float), points, *NO_TRACKS, GP, PL,
+        velocity=np.zeros(2), acceleration_window=0.3,
+    )  # fmt: skip
+
+
+def test_nothing_forward_admissible_turns_away_from_a_wall_end():
+    """A wall's end ahead on the left (0.29 m from the centre, 60 degrees left; the wall runs
+    on at 41 degrees): outside robot radius + static margin (0.227 m, after the distance
+    grid's slack), but the forward arcs near the reference that the robot at rest reaches in
+    the acceleration window enter it. The reference asks to go on, turning left
+    toward the wall: the accepted action nearest it would be a slow turn toward the wall (in
+    the paper's scene4 the robot stood like that at a wall's end to the timeout); instead it
+    turns away, right. The mirror image turns left; with points ahead on both sides (a
+    passage) it does not turn away."""
+    end = 0.29 * np.array([np.cos(np.pi / 3), np.sin(np.pi / 3)])
+    left = line(end, end + 1.5 * np.array([np.cos(np.deg2rad(41)), np.sin(np.deg2rad(41))]))
+    d = _at_rest(left, (0.8, 0.1))
+    assert d.mode == "avoid" and "turn away" in d.reason and "on the left" in d.reason
+    assert d.command[1] < 0.0  # away, right
+    assert d.accepted[np.flatnonzero(np.all(d.actions == d.command, axis=1))].all()
+    # Without it: the accepted action nearest the reference, a slow turn left.
+    nearest = np.argmin(
+        np.where(d.accepted, (d.actions[:, 0] - 0.8) ** 2 + 0.3 * (d.actions[:, 1] - 0.1) ** 2, 9)
+    )
+    assert d.actions[nearest, 0] <= 0.05 and d.actions[nearest, 1] > 0.0
+    right = left * np.array([1.0, -1.0])
+    d = _at_rest(right, (0.8, -0.1))
+    assert d.command[1] > 0.0  # away, left (here the grid leaves a forward arc that way)
+    d = _at_rest(np.vstack([left, right]), (0.8, 0.1))
+    assert "turn away" not in d.reason
+
+
+def test_inside_the_margin_facing_a_wall_turns_in_place_to_escape():
+    """Stopped against a wall it faces (0.2 m ahead: inside robot radius + margin): every arc
+    the robot at rest reaches comes closer, and standing violates, so the escape of slow arcs
+    has nothing and the robot would stop for good (the paper's scene4, seed 1, to the
+    timeout). A turn in place moves no part of the round robot: it is the escape here; boxed
+    in (test_boxed_in_stops) it is not offered."""
+    wall = line([0.2, -3.0], [0.2, 3.0], 600)
+
+    def facing(params):
+        return gvo_decide(
+            ORIGIN, np.array([0.5, 0.0]), wall, *NO_TRACKS, params, PL, np.zeros(2), 0.3
+        )
+
+    d = facing(GP)
+    assert d.mode == "avoid" and d.reason.startswith("escape")
+    assert d.command[0] == 0.0 and abs(d.command[1]) >= 0.2
+    moving = d.accepted & (d.actions[:, 0] > 0.0)
+    assert not moving.any()  # no arc escapes: the turn is the last resort

@@ -12,25 +12,31 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
 4. :func:`static_distances` — D_s(t): distance from the robot's centre to the static points
    within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``); a robot
    already inside the static margin gets a fan of slow escape arcs, and the slow actions that
-   never come closer and end out of the margin are not violations (beyond the paper);
+   never come closer and end out of the margin are not violations (beyond the paper; where
+   none does and the obstacle is on one side, turns in place are the escape);
 5. :func:`person_density` — f_d(t) = exp(-1/2 delta^T Sigma(t)^-1 delta) for each track, with
    mean ``mu_p + mu_v t`` and the paper's ``Sigma(t) = Sigma_p + t^2 Sigma_v`` (or the full
    constant-velocity propagation with the cross-covariance), delta the robot-person offset
    shortened by both radii and ``person_margin`` (zero when they overlap: f_d = 1 at contact,
-   or closer than the margin);
+   or closer than the margin; optional time headways, beyond the paper, widen the reach with
+   the action's speed, toward every track or the ones that stand free);
 6. :func:`first_violation` — t_min(u): the earliest time D_s < robot radius + margin or
    f_d > p_th (the horizon if never);
-7. the choice: the accepted action nearest u* in the weighted 2-norm; if none, the rejected
-   action with the largest t_min, or a stop when even that t_min < t_c_th.
+7. the choice: the accepted action nearest u* in the weighted 2-norm (beyond the paper: if
+   that one stands beside an obstacle ahead on one side while u* moves on, the nearest one
+   turning away from it); if none, the rejected action with the largest t_min, or a stop
+   when even that t_min < t_c_th.
 
 ``p_th`` maps to a Mahalanobis radius: ``f_d > p_th`` exactly when
 ``delta^T Sigma^-1 delta < -2 ln p_th`` (p_th = 0.1: 2.15 standard deviations).
 """
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from drake_nav.algorithms.kinematics import arc_poses
 
@@ -42,6 +48,7 @@ __all__ = [
     "action_box",
     "derived_thresholds",
     "first_violation",
+    "free_standing",
     "gvo_decide",
     "person_density",
     "person_mahalanobis2",
@@ -52,6 +59,18 @@ __all__ = [
 
 #: Slow arcs (yaw rates across the window) added for the escape from the static margin.
 ESCAPE_FAN = 41
+
+#: rad/s: the slowest turn in place that counts as an escape from inside the static margin
+#: (standing still does not).
+TURN_IN_PLACE_MIN = 0.2
+
+#: m beyond a standing track's radius that its own returns (and mapped cells) may lie.
+OWN_BAND = 0.1
+
+#: m beyond a standing track's radius within which a static point that is not its own makes it
+#: part of the static world (a block's end or a pole beside a wall that the clusterer took
+#: for a person), not a person standing free who may walk off.
+ATTACHED_GAP = 0.2
 
 
 @dc.dataclass(frozen=True)
@@ -191,7 +210,8 @@ def person_mahalanobis2(
 ) -> np.ndarray:
     """delta^T Sigma(t)^-1 delta (A, K, T) of each track T at the robot's positions (A, K, 2).
 
-    ``extra_reach`` (A,) m is added to the radii per action (the time headway).
+    ``extra_reach`` (A,) or (A, T) m is added to the radii per action (and track): the time
+    headways.
 
     Person at t ~ N(mu_p + mu_v t, Sigma(t)), Sigma(t) = Sigma_p + t^2 Sigma_v (the paper), or
     with the cross-covariance: Sigma_p + t (Sigma_pv + Sigma_vp) + t^2 Sigma_v. The offset is
@@ -220,11 +240,106 @@ def person_mahalanobis2(
     norm = np.sqrt(dx * dx + dy * dy)
     reach = robot_radius + person_radii[None, None, :]
     if extra_reach is not None:
-        reach = reach + np.asarray(extra_reach, float)[:, None, None]
+        extra = np.asarray(extra_reach, float)
+        reach = reach + (extra[:, None, None] if extra.ndim == 1 else extra[:, None, :])
     reach = reach.astype(np.float32)
     shrink = np.maximum(norm - reach, 0.0) / np.maximum(norm, np.float32(1e-12))
     dx, dy = dx * shrink, dy * shrink
     return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
+
+
+def free_standing(means: np.ndarray, radii: np.ndarray, static_points: np.ndarray) -> np.ndarray:
+    """(T,) bool: no static point lies between radius + OWN_BAND and radius + ATTACHED_GAP of
+    each track's centre. A standing person's own returns lie on its body; a track on a
+    block's end or against a wall has the rest of that structure just beyond it."""
+    means = np.asarray(means, float).reshape(-1, 4)
+    out = np.ones(len(means), bool)
+    pts = np.asarray(static_points, float).reshape(-1, 2)
+    if len(means) == 0 or len(pts) == 0:
+        return out
+    radii = np.broadcast_to(np.asarray(radii, float), (len(means),))
+    tree = cKDTree(pts)
+    for k, (centre, r) in enumerate(zip(means[:, :2], radii, strict=True)):
+        near = tree.query_ball_point(centre, r + ATTACHED_GAP)
+        if near:
+            d = np.linalg.norm(pts[near] - centre, axis=1)
+            out[k] = not np.any(d > r + OWN_BAND)
+    return out
+
+
+def _headway_reach(
+    v: np.ndarray, means, radii, moving, static_points, params
+) -> np.ndarray | None:
+    """(A, T) m added to each track's reach per action: headway x |v| for every track, and
+    standing_headway x |v| more for the tracks that stand free (not moving, and not part of
+    the static world: :func:`free_standing`); None: no headway at all."""
+    n_tracks = len(means)
+    per_track = np.full(n_tracks, params.headway)
+    if moving is not None and params.standing_headway > 0.0:
+        moving = np.asarray(moving, bool).reshape(-1)
+        if moving.shape != (n_tracks,):
+            raise ValueError(f"track_moving: shape {moving.shape}, expected ({n_tracks},)")
+        stands = ~moving
+        if stands.any():
+            stands[stands] = free_standing(means[stands], radii[stands], static_points)
+        per_track = per_track + np.where(stands, params.standing_headway, 0.0)
+    if not np.any(per_track > 0.0):
+        return None
+    return np.abs(np.asarray(v, float))[:, None] * per_track[None, :]
+
+
+#: m/s: slower actions count as standing (for the turn away, below).
+CREEP_SPEED = 0.05
+
+#: m beyond the static margin within which a static point ahead makes the turn away.
+TURN_AWAY_RANGE = 0.15
+
+
+def _one_sided(rel: np.ndarray, within: float) -> bool:
+    """Whether the points rel (N, 2) within ``within`` (m) of the origin lie in an open half
+    plane through it (all less than 90 degrees from their mean direction): an obstacle on one
+    side, not a box around the robot."""
+    near = rel[np.sum(rel * rel, axis=1) <= within * within]
+    if len(near) == 0:
+        return False
+    unit = near / np.maximum(np.linalg.norm(near, axis=1, keepdims=True), 1e-12)
+    mean = unit.mean(axis=0)
+    if np.linalg.norm(mean) < 1e-6:
+        return False
+    return bool(np.all(unit @ mean > 0.0))
+
+
+def _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit):
+    """(action index, reason) or None: where the reference asks to move on but the accepted
+    action nearest it (k, by ``cost``) stands (every forward arc near the reference enters
+    the static margin), the robot is outside the margin by at most TURN_AWAY_RANGE, and the
+    static points ahead (within TURN_AWAY_RANGE of the nearest) all lie on one side: the accepted
+    action nearest the reference among those turning *away* from them. The nearest one
+    otherwise turned the robot toward the points, slowly, where the path bends around them (a
+    wall's end), and it stood there: the turn away opens forward arcs along the obstacle."""
+    if u_star[0] <= CREEP_SPEED or actions[k, 0] > CREEP_SPEED or len(pts) == 0:
+        return None
+    if not limit <= d_here <= limit + TURN_AWAY_RANGE:
+        return None  # inside the margin the escape (above) decides
+    here = np.asarray(pose[:2], float)
+    rel = pts - here
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    close = dist <= d_here + TURN_AWAY_RANGE
+    side = np.arctan2(rel[close, 1], rel[close, 0]) - float(pose[2])
+    side = np.arctan2(np.sin(side), np.cos(side))  # wrapped, + on the left
+    side = side[np.abs(side) < math.pi / 2]  # the points ahead
+    if len(side) == 0 or (np.any(side > 0) and np.any(side < 0)):
+        return None  # nothing ahead, or points ahead on both sides (boxed in, a corridor)
+    away = -1.0 if side[0] > 0 else 1.0  # turn right from points on the left
+    nearest = float(np.min(dist))
+    turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0))
+    if len(turns) == 0:
+        return None
+    k = int(turns[np.argmin(cost[turns])])
+    return k, (
+        f"turn away: the action nearest the reference stands; static points {nearest:.2f} m"
+        f" away ahead on the {'left' if away < 0 else 'right'}"
+    )
 
 
 def first_violation(violated: np.ndarray, times: np.ndarray, horizon: float) -> np.ndarray:
@@ -258,6 +373,7 @@ def gvo_decide(
     platform,
     velocity: np.ndarray | None = None,
     acceleration_window: float | None = None,
+    track_moving: np.ndarray | None = None,
 ) -> GVODecision:
     """Algorithm 3 for one control step (see the module docstring).
 
@@ -271,6 +387,9 @@ def gvo_decide(
         velocity: the current [v, w], for the acceleration window.
         acceleration_window: s; if set, actions are limited to what the platform's
             acceleration limits reach from ``velocity`` in that time.
+        track_moving: (T,) bool, the tracks that walk; the others stand, and those standing
+            free (:func:`free_standing`) get ``params.standing_headway`` (None: every track
+            walks).
     """
     empty = np.zeros((0, 2))
 
@@ -309,9 +428,11 @@ def gvo_decide(
         # Inside the static margin: add a fan of slow arcs to escape along (below).
         (v_lo, v_hi), (w_lo, w_hi) = action_box(platform, window)
         v_esc = min(params.escape_speed, v_hi)
+        w_fan = np.linspace(w_lo, w_hi, ESCAPE_FAN)
         if v_esc > max(v_lo, 0.0):
-            w_fan = np.linspace(w_lo, w_hi, ESCAPE_FAN)
             actions = np.vstack([actions, np.column_stack([np.full(ESCAPE_FAN, v_esc), w_fan])])
+        if v_lo <= 0.0:  # and turns in place, where the window allows standing
+            actions = np.vstack([actions, np.column_stack([np.zeros(ESCAPE_FAN), w_fan])])
     poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
     xy = poses[..., :2]  # (A, K, 2)
     # Static obstacles within t_s_th.
@@ -333,6 +454,17 @@ def gvo_decide(
             & np.all(d_s >= d_here, axis=1)
             & (d_s[:, -1] >= limit)
         )
+        # A turn in place moves no part of the round robot: not worse than now, and it may
+        # face the robot to the way out (one that faced a wall it had stopped against had no
+        # escape: every arc ahead came closer, and standing violates). A last resort (no arc
+        # escapes), and only where the points near it lie on one side (boxed in, turning
+        # leads nowhere).
+        if not escape.any() and _one_sided(pts - here, d_here + TURN_AWAY_RANGE):
+            escape |= (
+                (np.abs(actions[:, 0]) <= 1e-9)
+                & (np.abs(actions[:, 1]) >= TURN_IN_PLACE_MIN)
+                & np.all(d_s >= d_here, axis=1)
+            )
         bad_s[escape] = False
     else:
         escape = np.zeros(len(actions), bool)
@@ -350,7 +482,9 @@ def gvo_decide(
             np.asarray(track_radii, float) + params.person_margin,
             platform.robot_radius,
             params.full_propagation,
-            params.headway * np.abs(actions[:, 0]) if params.headway > 0.0 else None,
+            _headway_reach(
+                actions[:, 0], means, np.asarray(track_radii, float), track_moving, pts, params
+            ),
         )
         bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
@@ -377,6 +511,9 @@ def gvo_decide(
             if escape[k]
             else ""
         )
+        turn = _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit)
+        if turn is not None:
+            k, reason = turn
         return GVODecision(actions[k].copy(), "avoid", reason, actions, accepted, t_min, t_min[k])
     k = int(np.argmax(t_min))
     if t_min[k] < th.t_c_th:

@@ -138,6 +138,7 @@ class GVOSelector(LeafSystem):
             self._platform,
             velocity=vel,
             acceleration_window=self._window,
+            track_moving=tracks.moving[use],
         )
         state.get_mutable_discrete_state(self._command).SetFromVector(d.command)
         state.get_mutable_abstract_state(int(self._diag)).set_value(
