@@ -827,13 +827,16 @@ def plan_path(
     first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
     # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
     # checks, or the grid route): a valid bound; the tighter it is, the smaller the ellipse.
-    known = []  # (length, shortcut path, path it came from, threshold it was shortcut at)
+    # (length, shortcut path, path it came from, threshold it was shortcut at, path reported
+    # as raw: a tree's path, or a grid route's checked shortcut, since its cell chain need not
+    # keep the turn limit)
+    known = []
     if best is not None:
         first_raw = best[0].path_to(best[1])
         first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
-        known.append((_length(first_short), first_short, first_raw, dis_th))
+        known.append((_length(first_short), first_short, first_raw, dis_th, first_raw))
     # A grid route's origin is its cell chain: shortcut again for the candidates below.
-    known.extend((_length(path), path, cells, th) for path, cells, th in grid_paths)
+    known.extend((_length(path), path, cells, th, path) for path, cells, th in grid_paths)
     known.sort(key=lambda k: k[0])
     c_best = known[0][0]
     c_min = float(np.linalg.norm(goal - start))
@@ -893,20 +896,22 @@ def plan_path(
     # from, path to smooth): the shorter route first (shortcut with room, without, not at all),
     # the other where its corners leave a spline no room.
     # (tree path or grid chain, its shortcut, the threshold of that shortcut: dis_th, or more
-    # for a grid route that keeps more): the known routes' are computed.
+    # for a grid route that keeps more, the path reported as raw): the known routes' are
+    # computed.
     routes = []
     if g2 >= 0:
         informed_raw = tree2.path_to(g2)
         informed_short = shortcut_path(informed_raw, yaw, cmap, dis_th, angle_th, ends)
-        routes.append((informed_raw, informed_short, dis_th))
-    routes.extend((raw, short, th) for _, short, raw, th in known)
+        routes.append((informed_raw, informed_short, dis_th, informed_raw))
+    routes.extend((raw, short, th, origin) for _, short, raw, th, origin in known)
     routes.sort(key=lambda r: _length(r[1]))  # stable: on a tie, the informed pass's
 
-    def group(route, tight, th):
-        """(roomy length, candidates): shortcut with room, without, not at all."""
+    def group(route, tight, th, origin):
+        """(roomy length, candidates (path reported as raw, path to smooth)): shortcut with
+        room, without, not at all."""
         th_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
         roomy = shortcut_path(route, yaw, cmap, th + SMOOTHING_ROOM, angle_th, th_ends)
-        return _length(roomy), [(route, roomy), (route, tight), (route, route)]
+        return _length(roomy), [(origin, roomy), (origin, tight), (origin, route)]
 
     # The routes near the shortest are grouped now; a longer one only if every nearer one
     # fails to smooth (its shortcuts are most of the cost on a long grid chain).
