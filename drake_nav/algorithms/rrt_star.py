@@ -143,12 +143,10 @@ class ClearanceMap:
 
     def clearance_at(self, x: float, y: float) -> float:
         """:meth:`clearance` of one point, without numpy's per-call overhead."""
-        j = math.floor((x - self.origin[0]) / self.resolution)
-        i = math.floor((y - self.origin[1]) / self.resolution)
         h, w = self.distance.shape
-        if i < 0 or j < 0 or i >= h or j >= w:
-            return 0.0
-        return max(float(self.distance[i, j]) - self.slack, 0.0)
+        j = min(max(math.floor((x - self.origin[0]) / self.resolution) + 1, 0), w + 1)
+        i = min(max(math.floor((y - self.origin[1]) / self.resolution) + 1, 0), h + 1)
+        return float(self._padded[i, j])
 
     def _all_clear(self, a, b, th, spacing: float) -> np.ndarray:
         """(M,) bool: every sample of a[i] -> b[i], each at most spacing (m) apart, ends
@@ -696,6 +694,20 @@ def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th
             stack.extend(tree.kids[y])
 
 
+@dc.dataclass(frozen=True)
+class _Route:
+    """A route found by a pass or on the grid: where it came from and its shortcut."""
+
+    source: np.ndarray  # (K, 2) the tree's path or the grid route's cell chain
+    short: np.ndarray  # (J, 2) its shortcut under the tree's checks at threshold
+    threshold: float  # m, dis_th, or more for a grid route that keeps more
+    raw: np.ndarray  # (L, 2) the path reported as raw (a tree's path; a grid route's shortcut)
+
+    @property
+    def length(self) -> float:
+        return _length(self.short)
+
+
 @dc.dataclass
 class PlanResult:
     """What :func:`plan_path` produced."""
@@ -762,7 +774,13 @@ def plan_path(
             status="goal_in_obstacle",
             reason=f"goal clearance {c_goal:.2f} m < robot radius {robot_radius} m",
         )
-    ends = (min(dis_th, c_start - 1e-3), min(dis_th, c_goal - 1e-3))
+
+    def ends_for(th: float) -> tuple[float, float]:
+        """The thresholds at start and goal: th, or less where the robot or goal sits nearer
+        (a robot parked beside a wall must still leave it)."""
+        return min(th, c_start - 1e-3), min(th, c_goal - 1e-3)
+
+    ends = ends_for(dis_th)
     if not reachable(cmap, start, goal, min(ends)):
         return dc.replace(
             empty, status="no_path", reason="the goal is not connected to the start in free space"
@@ -789,10 +807,11 @@ def plan_path(
             if cells is None:
                 continue
             th = dis_th + keep
-            route_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
-            path = shortcut_path(cells, yaw, cmap, th, angle_th, route_ends, strict=True)
-            if path is not None and not any(np.array_equal(path, p) for p, *_ in grid_paths):
-                grid_paths.append((path, cells, th))
+            path = shortcut_path(cells, yaw, cmap, th, angle_th, ends_for(th), strict=True)
+            if path is not None and not any(np.array_equal(path, r.short) for r in grid_paths):
+                # Its reported raw path is the checked shortcut: the cell chain need not keep
+                # the turn limit.
+                grid_paths.append(_Route(cells, path, th, path))
     # Pass 1: low density over a box around start and goal, widened and densified if needed.
     margin, density = max(1.5, 2 * params.max_edge), params.first_density
     best = None
@@ -826,19 +845,14 @@ def plan_path(
         )
     first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
     # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
-    # checks, or the grid route): a valid bound; the tighter it is, the smaller the ellipse.
-    # (length, shortcut path, path it came from, threshold it was shortcut at, path reported
-    # as raw: a tree's path, or a grid route's checked shortcut, since its cell chain need not
-    # keep the turn limit)
-    known = []
+    # checks, or a grid route's): a valid bound; the tighter it is, the smaller the ellipse.
+    known = list(grid_paths)
     if best is not None:
         first_raw = best[0].path_to(best[1])
         first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
-        known.append((_length(first_short), first_short, first_raw, dis_th, first_raw))
-    # A grid route's origin is its cell chain: shortcut again for the candidates below.
-    known.extend((_length(path), path, cells, th, path) for path, cells, th in grid_paths)
-    known.sort(key=lambda k: k[0])
-    c_best = known[0][0]
+        known.insert(0, _Route(first_raw, first_short, dis_th, first_raw))
+    known.sort(key=lambda r: r.length)  # stable: on a tie, the first pass's
+    c_best = known[0].length
     c_min = float(np.linalg.norm(goal - start))
     # Pass 2: informed, inside the ellipse (foci start and goal) and the map's bounds; the
     # budget is the density times that area (the ellipse's, times the share inside the bounds).
@@ -890,34 +904,30 @@ def plan_path(
     ellipse = ((start + goal) / 2.0, a, b, angle)
     # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
     # obstacles at its threshold, and the spline or fillet needs room to round its corners.
-    # Each pass's route is compared after shortcutting (a tree path's zigzag says little about
-    # the route: the informed pass's raw path is often longer than the first pass's shortcut
-    # one through the same gaps, and shorter once shortcut). Candidates, (tree path it came
-    # from, path to smooth): the shorter route first (shortcut with room, without, not at all),
-    # the other where its corners leave a spline no room.
-    # (tree path or grid chain, its shortcut, the threshold of that shortcut: dis_th, or more
-    # for a grid route that keeps more, the path reported as raw): the known routes' are
-    # computed.
-    routes = []
+    # Each route is compared after shortcutting (a tree path's zigzag says little about the
+    # route: the informed pass's raw path is often longer than the first pass's shortcut one
+    # through the same gaps, and shorter once shortcut): the shorter route first, the others
+    # where its corners leave a spline no room.
+    routes = list(known)
     if g2 >= 0:
         informed_raw = tree2.path_to(g2)
         informed_short = shortcut_path(informed_raw, yaw, cmap, dis_th, angle_th, ends)
-        routes.append((informed_raw, informed_short, dis_th, informed_raw))
-    routes.extend((raw, short, th, origin) for _, short, raw, th, origin in known)
-    routes.sort(key=lambda r: _length(r[1]))  # stable: on a tie, the informed pass's
+        routes.insert(0, _Route(informed_raw, informed_short, dis_th, informed_raw))
+    routes.sort(key=lambda r: r.length)  # stable: on a tie, the informed pass's
 
-    def group(route, tight, th, origin):
-        """(roomy length, candidates (path reported as raw, path to smooth)): shortcut with
-        room, without, not at all."""
-        th_ends = (min(th, c_start - 1e-3), min(th, c_goal - 1e-3))
-        roomy = shortcut_path(route, yaw, cmap, th + SMOOTHING_ROOM, angle_th, th_ends)
-        return _length(roomy), [(origin, roomy), (origin, tight), (origin, route)]
+    def group(r: _Route):
+        """(roomy length, candidates (path reported as raw, path to smooth)): the route
+        shortcut with room, without, not at all."""
+        roomy = shortcut_path(
+            r.source, yaw, cmap, r.threshold + SMOOTHING_ROOM, angle_th, ends_for(r.threshold)
+        )
+        return _length(roomy), [(r.raw, roomy), (r.raw, r.short), (r.raw, r.source)]
 
     # The routes near the shortest are grouped now; a longer one only if every nearer one
     # fails to smooth (its shortcuts are most of the cost on a long grid chain).
-    near = _length(routes[0][1]) * (1.0 + ROOM_TOLERANCE) ** 2
-    groups = [group(*r) for r in routes if _length(r[1]) <= near]
-    later = (group(*r) for r in routes if _length(r[1]) > near)
+    near = routes[0].length * (1.0 + ROOM_TOLERANCE) ** 2
+    groups = [group(r) for r in routes if r.length <= near]
+    later = (group(r) for r in routes if r.length > near)
     groups.sort(key=lambda g: g[0])  # stable
     # Among the routes within ROOM_TOLERANCE of the shortest, the roomiest first (1 cm
     # steps; a path that grazes obstacles at dis_th leaves the robot no slack in closed
