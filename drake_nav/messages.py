@@ -12,6 +12,7 @@ import dataclasses as dc
 from typing import Any, ClassVar
 
 import numpy as np
+from scipy import ndimage
 
 __all__ = [
     "PATH_STATUSES",
@@ -253,6 +254,25 @@ class StaticMap:
         if self.owners is None:
             return np.zeros(self.shape, bool)
         return self.occupied() & (self.owners >= 0)
+
+    def free_person_occupied(self, gap: float) -> np.ndarray:
+        """(H, W) bool: :meth:`person_occupied`, only for the people who stand free — no
+        occupied cell that another source marked (a wall, a block) within ``gap`` m of any
+        of their cells. A "person" against a wall or on a block's end is most often a piece
+        of that structure the clusterer took for one, and it will not walk off."""
+        person = self.person_occupied()
+        if not person.any():
+            return person
+        fixed = self.occupied() & ~person
+        if not fixed.any():
+            return person
+        # Distance (m) from every cell to the nearest fixed occupied cell.
+        d = ndimage.distance_transform_edt(~fixed) * self.resolution
+        owners = np.where(person, self.owners, -1)
+        ids = np.unique(owners[person])
+        nearest = ndimage.minimum(d, labels=owners, index=ids)
+        attached = ids[np.asarray(nearest) <= gap + 1e-9]
+        return person & ~np.isin(owners, attached)
 
     def occupied(self) -> np.ndarray:
         """(H, W) bool occupancy."""

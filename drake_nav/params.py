@@ -166,7 +166,7 @@ class TrackerParams(_Validated):
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted
     moving_speed: float = num(0.25, gt=0.0)  # m/s, speed a track must show to be `moving`
-    moving_chi2: float = num(9.21, gt=0.0)  # v^T P_v^-1 v above this: the speed is significant
+    moving_chi2: float = num(13.8, gt=0.0)  # v^T P_v^-1 v above this: a significant speed (99.9%)
     max_speed: float = num(2.5, gt=0.0)  # m/s, a track significantly faster is no person: deleted
     max_tracks: int = num(
         32, ge=1, le=1000
@@ -246,6 +246,11 @@ class GVOParams(_Validated):
     # m/s, the fastest escape out of the static margin when already inside it (None: no
     # escape, the robot stops there as the paper's GVO would; see the README's GVOSelector)
     escape_speed: float | None = num(0.1, gt=0.0)
+    # where every action breaks a margin within t_c_th, take the nearest-reference action, no
+    # faster than the robot now, that keeps the static margin and comes within 0.1 m of no
+    # person over the horizon, before stopping (False: stop, as the paper; see the README's
+    # GVOSelector)
+    contact_fallback: bool = True
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

@@ -370,3 +370,94 @@ def test_inside_the_margin_facing_a_wall_turns_in_place_to_escape():
     assert d.command[0] == 0.0 and abs(d.command[1]) >= 0.2
     moving = d.accepted & (d.actions[:, 0] > 0.0)
     assert not moving.any()  # no arc escapes: the turn is the last resort
+
+
+def people(*rows, sp=0.05, sv=0.1):
+    """Several tracks [x, y, vx, vy], radius 0.3 m."""
+    means = np.array(rows, float)
+    covs = np.repeat(np.diag([sp**2, sp**2, sv**2, sv**2])[None], len(means), 0)
+    return means, covs, np.full(len(means), 0.3)
+
+
+def crossing_committed(v0=1.4):
+    """The robot at 1.4 m/s along +x is crossing a walker's line: the walker, 0.85 m to its
+    left and 5 cm ahead (0.37 m between surfaces, under person_margin + its reach), walks
+    at 1.2 m/s toward the robot's line."""
+    return ORIGIN, np.array([v0, 0.0]), person(0.05, 0.85, 0.0, -1.2, sp=0.02, sv=0.05)
+
+
+def braking_contact(v0, a, ped_x, ped_y0, ped_v, r_sum, t_end=2.0):
+    """Robot braking from v0 at a along +x; a person at (ped_x, ped_y0) walking along -y at
+    ped_v: the first contact time and the robot's speed then (None if none)."""
+    for t in np.arange(0.0, t_end, 0.001):
+        tb = min(t, v0 / a)
+        x = v0 * tb - 0.5 * a * tb * tb
+        y = ped_y0 - ped_v * t
+        if np.hypot(x - ped_x, y) < r_sum:
+            return t, max(v0 - a * t, 0.0)
+    return None
+
+
+def test_contact_fallback_goes_on_where_a_stop_is_walked_into():
+    pose, vel, tracks = crossing_committed()
+    r_sum = PL.robot_radius + 0.3
+    # The physics, independent of the GVO: braking at a_max from here, the walker reaches
+    # the robot while it still moves faster than 0.1 m/s.
+    hit = braking_contact(vel[0], PL.a_max, 0.05, 0.85, 1.2, r_sum)
+    assert hit is not None and hit[1] > 0.1
+    u_star = vel.copy()
+    args = dict(velocity=vel, acceleration_window=GP.acceleration_window)
+    no_fallback = dc.replace(GP, contact_fallback=False)
+    paper = gvo_decide(pose, u_star, np.zeros((0, 2)), *tracks, no_fallback, PL, **args)
+    assert paper.mode == "stop"
+    d = gvo_decide(pose, u_star, np.zeros((0, 2)), *tracks, GP, PL, **args)
+    assert d.mode == "avoid" and "touching no one" in d.reason
+    v, w = d.command
+    assert 1.0 < v <= vel[0] + 1e-9  # goes on, never faster than now
+    # Along the chosen arc the walker (straight on at 1.2 m/s) never touches the robot.
+    t = np.arange(0.0, 2.7, 0.01)
+    xy = arc_poses(pose, np.array([[v]]), np.array([[w]]), t[None])[0, :, :2]
+    gap = np.hypot(xy[:, 0] - 0.05, xy[:, 1] - (0.85 - 1.2 * t)) - r_sum
+    assert gap.min() > 0.05
+
+
+def test_contact_fallback_never_speeds_up():
+    """The same walker, the robot at 1.0 m/s: only faster arcs (up to 1.6 m/s in the
+    acceleration window) would pass in front touching no one, so it does not take them
+    (speeding up on the estimate of a walker just seen is how an emergency becomes a
+    collision at speed)."""
+    pose, vel, tracks = crossing_committed(1.0)
+    d = gvo_decide(
+        pose,
+        np.array([1.4, 0.0]),
+        np.zeros((0, 2)),
+        *tracks,
+        GP,
+        PL,
+        velocity=vel,
+        acceleration_window=GP.acceleration_window,
+    )
+    assert d.actions[:, 0].max() > 1.3
+    assert d.command[0] <= 1.0 + 1e-9
+
+
+def test_no_action_clear_takes_the_longest_lasting_one_nearest_the_reference():
+    """Six walkers closing in from every side: no action keeps clear over the 2.7 s window.
+    The paper's rule takes the action whose first violation comes last; t_min is a multiple
+    of dt, so many tie, and of those the one nearest u* is taken."""
+    tracks = people(
+        [-2.0, 0.0, 1.0, 0.0],
+        [0.0, 2.0, 0.0, -0.8],
+        [0.0, -2.0, 0.0, 0.8],
+        [3.5, 0.0, -1.0, 0.0],
+        [2.45, 2.4, -0.7, -0.7],
+        [2.45, -2.4, -0.7, 0.7],
+    )
+    u_star = np.array([0.3, 0.5])
+    d = decide(np.zeros((0, 2)), u_star=u_star, tracks=tracks)
+    assert not d.accepted.any() and d.mode == "avoid"
+    longest = np.flatnonzero(d.t_min == d.t_min.max())
+    assert len(longest) > 1
+    cost = (d.actions[longest, 0] - 0.3) ** 2 + GP.w_w * (d.actions[longest, 1] - 0.5) ** 2
+    np.testing.assert_allclose(d.command, d.actions[longest[np.argmin(cost)]])
+    assert d.chosen_t_min == d.t_min.max()

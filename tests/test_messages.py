@@ -136,3 +136,24 @@ def test_static_map_owners_mark_the_cells_a_standing_person_marked():
     assert not StaticMap([0.0, 0.0], 0.5, grid).person_occupied().any()
     with pytest.raises(MessageError, match=r"owners: expected shape \(4, 6\)"):
         StaticMap([0.0, 0.0], 0.5, grid, owners=np.full((4, 5), -1))
+
+
+def test_only_people_who_stand_free_get_the_berth():
+    """Three standing "people" on a 5 cm map with a wall along x = 0: one 1 m from it, one
+    0.15 m from it (a piece of the wall, the clusterer's phantom), one 0.25 m from it. With a
+    0.2 m gap, the first and last stand free."""
+    res = 0.05
+    grid = np.full((60, 60), -1.0)
+    owners = np.full((60, 60), -1, np.int64)
+    grid[:, 0] = 3.0  # the wall: column 0 (centres at x = 0.025)
+    for pid, col in ((7, 20), (8, 3), (9, 5)):  # person cells at x = (col + 0.5) * res
+        grid[30:33, col] = 3.0
+        owners[30:33, col] = pid
+    m = StaticMap([0.0, 0.0], res, grid, 0.5, owners=owners)
+    free = m.free_person_occupied(0.2)
+    assert set(np.unique(owners[free])) == {7, 9}
+    assert m.person_occupied().sum() == 9 and free.sum() == 6
+    # Without fixed cells every person stands free; without people nothing does.
+    only_people = StaticMap([0.0, 0.0], res, np.where(owners >= 0, 3.0, -1.0), 0.5, owners=owners)
+    assert only_people.free_person_occupied(0.2).sum() == 9
+    assert not StaticMap([0.0, 0.0], res, grid, 0.5).free_person_occupied(0.2).any()

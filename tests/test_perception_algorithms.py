@@ -11,7 +11,7 @@ from drake_nav.algorithms.clustering import (
     scan_points_world,
     update_log_odds,
 )
-from drake_nav.algorithms.tracking import TrackState, tracker_step
+from drake_nav.algorithms.tracking import TrackState, reacquire, tracker_step
 from drake_nav.params import ClustererParams, TrackerParams
 
 
@@ -303,3 +303,61 @@ def test_a_track_faster_than_any_walker_is_deleted(speed, kept):
     states = run_tracker([[np.array([1.0, 2.0]) + v * k * DT] for k in range(45)], rng)
     tracked = [len(s) > 0 and s.confirmed(P).any() for s in states[-15:]]
     assert all(tracked) if kept else not any(tracked)
+
+
+def standing_then_walking(speed, lag, n=75, start=45):
+    """A person stands at (4.5, 4.8) for ``start`` scans, then walks along -y at ``speed``;
+    the first fix after the start shows only ``lag`` of the step (its returns partly on the
+    cells mapped where it stood), the next ones the truth."""
+    out = []
+    for k in range(n):
+        y = 0.0 if k < start else -speed * (k - start) * DT
+        if k == start + 1:
+            y *= lag
+        out.append([[4.5, 4.8 + y]])
+    return out
+
+
+@pytest.mark.parametrize("speed,lag", [(1.0, 1.0), (1.0, 0.5), (1.0, 0.0), (1.5, 1.0)])
+def test_a_standing_person_who_sets_off_keeps_its_track(speed, lag):
+    """The same id throughout (no new track to confirm), `moving` within two scans of the
+    first fix that shows the step, and the velocity right 0.6 s on: the maneuver step (a
+    velocity jump) and the re-acquisition within max_speed of the prediction."""
+    for seed in range(8):
+        states = run_tracker(standing_then_walking(speed, lag), np.random.default_rng(seed))
+        ids = {int(i) for s in states[40:] for i in s.ids}
+        assert ids == {1}, (seed, ids)
+        shows = 46 if lag > 0 else 47
+        assert states[shows + 1].moving[0], seed
+        np.testing.assert_allclose(states[46 + 9].x[0, 2:], [0.0, -speed], atol=0.3)
+
+
+def test_the_maneuver_step_reads_the_speed_not_twice_it():
+    """A person setting off at 1.2 m/s: the first moving estimate is within 40% of the
+    truth (a white-acceleration maneuver step read about twice the speed)."""
+    for seed in range(8):
+        states = run_tracker(standing_then_walking(1.2, 1.0), np.random.default_rng(seed))
+        first = next((s for s in states[45:] if len(s) == 1 and s.moving[0]), None)
+        assert first is not None and first.ids[0] == 1, seed
+        assert abs(np.linalg.norm(first.x[0, 2:]) - 1.2) <= 0.4 * 1.2, (seed, first.x[0])
+
+
+def test_reacquire_pairs_only_within_reach():
+    state = TrackState(
+        ids=np.array([1, 2]),
+        x=np.array([[0.0, 0.0, 0.0, 0.0], [5.0, 0.0, 0.0, 0.0]]),
+        P=np.repeat(np.diag([1e-4, 1e-4, 1e-2, 1e-2])[None], 2, 0),
+        ages=np.ones(2),
+        hits=np.array([10, 10]),
+        misses=np.zeros(2, np.int64),
+        moving=np.zeros(2, bool),
+        t=1.0,
+    )
+    z = np.array([[0.15, 0.0], [5.4, 0.0]])
+    R = np.repeat((np.eye(2) * 0.01**2)[None], 2, 0)
+    pairs, lost, new = reacquire(
+        state, np.array([0, 1]), np.array([0, 1]), z, R, np.full(2, 0.167)
+    )
+    assert pairs == [(0, 0)]  # 0.15 m is within 0.167 m + 3 sigma; 0.4 m is not
+    assert lost.tolist() == [1] and new.tolist() == [1]
+    assert reacquire(state, np.array([], np.int64), np.array([0]), z, R, np.full(2, 1.0))[0] == []

@@ -24,8 +24,10 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
    f_d > p_th (the horizon if never);
 7. the choice: the accepted action nearest u* in the weighted 2-norm (beyond the paper: if
    that one stands beside an obstacle ahead on one side while u* moves on, the nearest one
-   turning away from it); if none, the rejected action with the largest t_min, or a stop
-   when even that t_min < t_c_th.
+   turning away from it); if none, the rejected action with the largest t_min (the nearest
+   u* among the ties), or — when even that t_min < t_c_th — beyond the paper the action
+   nearest u*, no faster than the robot goes, that keeps the static margin and comes within
+   FALLBACK_MARGIN of no person over the horizon (the contact fallback), else a stop.
 
 ``p_th`` maps to a Mahalanobis radius: ``f_d > p_th`` exactly when
 ``delta^T Sigma^-1 delta < -2 ln p_th`` (p_th = 0.1: 2.15 standard deviations).
@@ -41,6 +43,7 @@ from scipy.spatial import cKDTree
 from drake_nav.algorithms.kinematics import arc_poses
 
 __all__ = [
+    "ATTACHED_GAP",
     "ESCAPE_FAN",
     "GVODecision",
     "StaticDistanceField",
@@ -63,6 +66,10 @@ ESCAPE_FAN = 41
 #: rad/s: the slowest turn in place that counts as an escape from inside the static margin
 #: (standing still does not).
 TURN_IN_PLACE_MIN = 0.2
+
+#: m kept from people by the contact fallback (a near miss predicted to the centimetre is a
+#: collision at speed once the prediction is a few centimetres off).
+FALLBACK_MARGIN = 0.1
 
 #: m beyond a standing track's radius that its own returns (and mapped cells) may lie.
 OWN_BAND = 0.1
@@ -515,7 +522,46 @@ def gvo_decide(
         if turn is not None:
             k, reason = turn
         return GVODecision(actions[k].copy(), "avoid", reason, actions, accepted, t_min, t_min[k])
-    k = int(np.argmax(t_min))
+    wv, ww = params.w_v, params.w_w
+    to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
+    # The longest-lasting action (the paper); among the ties (t_min is a multiple of dt, so
+    # there are many), the one nearest the reference.
+    longest = t_min >= t_min.max() - 1e-9
+    k = int(np.flatnonzero(longest)[np.argmin(to_ref[longest])])
+    if t_min[k] < th.t_c_th and params.contact_fallback and len(means):
+        # Beyond the paper: every action breaks the margins within t_c_th, so a stop is due;
+        # but where people are the cause, the actions that keep the static margin and come
+        # within FALLBACK_MARGIN of no one (instead of person_margin; no headway) over the
+        # whole horizon are still safe, and a stop may not be: the robot brakes over
+        # v / a_max, and a walker whose line it is crossing walks into its side. The one
+        # nearest the reference among them.
+        m2_touch = person_mahalanobis2(
+            xy[:, people_window],
+            times[people_window],
+            means,
+            covs,
+            np.asarray(track_radii, float) + FALLBACK_MARGIN,
+            platform.robot_radius,
+            params.full_propagation,
+        )
+        clear = ~bad_s.any(axis=1) & ~np.any(m2_touch < -2.0 * np.log(params.p_th), axis=(1, 2))
+        if velocity is not None and np.isfinite(velocity[0]):
+            # Never faster than now: a person who has just set off is tracked slower than
+            # they walk, and speeding up to pass in front of them on that estimate is how
+            # an emergency becomes a collision at speed.
+            clear &= actions[:, 0] <= max(float(velocity[0]), 0.0) + 1e-9
+        if clear.any():
+            j = int(np.flatnonzero(clear)[np.argmin(to_ref[clear])])
+            return GVODecision(
+                actions[j].copy(),
+                "avoid",
+                f"every action breaks a margin within {t_min[k]:.2f} s; one touching no one"
+                f" (within {FALLBACK_MARGIN:.2f} m)",
+                actions,
+                accepted,
+                t_min,
+                t_min[j],
+            )
     if t_min[k] < th.t_c_th:
         return GVODecision(
             np.zeros(2),

@@ -7,10 +7,21 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
 1. :func:`predict_tracks` — every track to the scan's time (dt from simulated time);
 2. :func:`associate` — gated global nearest neighbour: Mahalanobis d^2 of each cluster centre
    under each track's innovation covariance (predicted with the maneuver noise, below), solved with
-   ``scipy.optimize.linear_sum_assignment``, pairs beyond the gate rejected;
+   ``scipy.optimize.linear_sum_assignment``, pairs beyond the gate rejected; then
+   :func:`reacquire` — the tracks and clusters left over, paired within the distance a person
+   can cover (``max_speed`` x the time since the track's last update, plus 3 standard
+   deviations): a standing person who sets off at a run, or whose first fixes lag (returns on
+   mapped cells), keeps its track (confirmed, its id) instead of starting a new one that needs
+   confirming;
 3. :func:`update_tracks` — the Kalman update of each associated track; a track whose
    normalised innovation exceeds ``maneuver_chi2`` (a person starting, stopping or turning)
-   is first re-predicted with ``maneuver_scale`` times the acceleration noise;
+   is first re-predicted from the last scan with a velocity jump of standard deviation
+   ``maneuver_scale x accel_noise_std x dt`` (a step in velocity: the update then reads the
+   new velocity from the innovation, where a white-acceleration step of that size read twice
+   the speed of a person who set off, and a standing person walking off at 1.2 m/s was
+   deleted as faster than any walker); a re-acquired
+   one is re-initialised at the measurement (its velocity as uncertain as a new track's, so
+   that the next scans learn it, and the GVO gives it the wide berth of an unknown motion);
 4. unassociated tracks coast (prediction only, covariance growing) and are deleted after
    ``max_misses`` (``tentative_max_misses`` before confirmation); unassociated clusters start
    tentative tracks, confirmed after ``confirm_hits``;
@@ -35,8 +46,10 @@ __all__ = [
     "associate",
     "cv_model",
     "fuse_radius",
+    "maneuver_prior",
     "moving_flags",
     "predict_tracks",
+    "reacquire",
     "tracker_step",
     "update_tracks",
 ]
@@ -123,6 +136,16 @@ def predict_tracks(state: TrackState, t: float, params: TrackerParams) -> TrackS
     return dc.replace(state, x=x, P=P, ages=state.ages + dt, t=float(t))
 
 
+def maneuver_prior(P: np.ndarray, dt: float, params: TrackerParams) -> np.ndarray:
+    """Covariances (K, 4, 4) with a velocity jump added: (maneuver_scale x accel_noise_std x
+    dt)^2 on each velocity axis (a person may change velocity that much between scans)."""
+    P = np.array(P, float, copy=True)
+    jump = (params.maneuver_scale * params.accel_noise_std * dt) ** 2
+    P[:, 2, 2] += jump
+    P[:, 3, 3] += jump
+    return P
+
+
 def associate(
     state: TrackState,
     z: np.ndarray,
@@ -157,6 +180,43 @@ def associate(
     )
 
 
+def reacquire(
+    state: TrackState,
+    lost: np.ndarray,
+    new: np.ndarray,
+    z: np.ndarray,
+    R: np.ndarray,
+    reach: np.ndarray,
+) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray]:
+    """Second pass of the association: the tracks ``lost`` and measurements ``new`` that the
+    Mahalanobis gate left unpaired, paired (``linear_sum_assignment`` on the distance) where a
+    measurement lies within ``reach`` (T,) m of a track's predicted position plus 3 standard
+    deviations of the track's and the measurement's position (largest axis).
+
+    Returns the new pairs and the tracks and measurements still unpaired.
+    """
+    lost, new = np.asarray(lost, np.int64), np.asarray(new, np.int64)
+    if len(lost) == 0 or len(new) == 0:
+        return [], lost, new
+    d = np.linalg.norm(z[new][None, :, :] - state.x[lost][:, None, :2], axis=2)  # (L, N)
+    S = state.P[lost][:, None, :2, :2] + R[new][None]
+    sigma = np.sqrt(np.linalg.eigvalsh(S)[..., -1])
+    limit = reach[lost][:, None] + 3.0 * sigma
+    big = 1e9
+    cost = np.where(d <= limit, d, big)
+    rows, cols = linear_sum_assignment(cost)
+    pairs = [
+        (int(lost[r]), int(new[c])) for r, c in zip(rows, cols, strict=True) if cost[r, c] < big
+    ]
+    used_t = {p[0] for p in pairs}
+    used_z = {p[1] for p in pairs}
+    return (
+        pairs,
+        np.array([k for k in lost if k not in used_t], np.int64),
+        np.array([j for j in new if j not in used_z], np.int64),
+    )
+
+
 def update_tracks(
     state: TrackState,
     pairs: list[tuple[int, int]],
@@ -164,23 +224,34 @@ def update_tracks(
     R: np.ndarray,
     maneuver: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     maneuver_chi2: float = np.inf,
+    reset: dict | None = None,
 ) -> TrackState:
     """Kalman update of each associated track; hits + 1 and misses reset for them.
 
-    ``maneuver`` = (prior x, prior P, extra Q) lets a track whose normalised innovation
-    ``d^2`` exceeds ``maneuver_chi2`` be re-predicted from its prior with the extra process
-    noise before the update (a person starting, stopping or turning: the constant-velocity
-    model's white acceleration is too small for that one step).
+    ``maneuver`` = (prior x, prior P, F, Q) lets a track whose normalised innovation ``d^2``
+    exceeds ``maneuver_chi2`` be re-predicted from its prior (P already holding the velocity
+    jump, see :func:`maneuver_prior`) before the update (a person starting, stopping or
+    turning: the constant-velocity model's white acceleration is too small for that step).
+    ``reset`` maps a track index to (position variance, velocity variance) m^2, (m/s)^2 added
+    to its predicted covariance, with the position-velocity correlation dropped, before the
+    update (a re-acquired track: the update puts it at the measurement and keeps its velocity
+    open).
     """
     x, P = state.x.copy(), state.P.copy()
     hits, misses = state.hits.copy(), state.misses.copy()
+    reset = reset or {}
     for k, j in pairs:
-        if maneuver is not None:
+        if k in reset:
+            var_p, var_v = reset[k]
+            P[k, :2, 2:] = P[k, 2:, :2] = 0.0
+            P[k, :2, :2] += var_p * np.eye(2)
+            P[k, 2:, 2:] += var_v * np.eye(2)
+        elif maneuver is not None:
             nu = z[j] - x[k, :2]
             S = P[k, :2, :2] + R[j]
             if nu @ np.linalg.solve(S, nu) > maneuver_chi2:
-                x0, P0, F, Q_extra = maneuver[0][k], maneuver[1][k], maneuver[2], maneuver[3]
-                x[k], P[k] = predict(x0, P0, F, Q_extra)
+                x0, P0, F, Q_m = maneuver[0][k], maneuver[1][k], maneuver[2], maneuver[3]
+                x[k], P[k] = predict(x0, P0, F, Q_m)
         xk, Pk = update(x[k], P[k], z[j], R[j], H)
         x[k], P[k] = xk, 0.5 * (Pk + Pk.T)
         hits[k] += 1
@@ -260,11 +331,18 @@ def tracker_step(
     maneuver, P_gate = None, None
     dt = state.t - prior.t
     if dt > 0 and len(prior):
-        F, Q = cv_model(dt, params.accel_noise_std * params.maneuver_scale)
-        maneuver = (prior.x, prior.P, F, Q)
-        P_gate = np.einsum("ij,njk,lk->nil", F, prior.P, F) + Q
+        F, Q = cv_model(dt, params.accel_noise_std)
+        P_jump = maneuver_prior(prior.P, dt, params)
+        maneuver = (prior.x, P_jump, F, Q)
+        P_gate = np.einsum("ij,njk,lk->nil", F, P_jump, F) + Q
     pairs, lost, new = associate(state, z, R, params.gate_chi2, P_gate)
-    state = update_tracks(state, pairs, z, R, maneuver, params.maneuver_chi2)
+    # How far each person may have gone from its prediction since its track's last update
+    # (``misses`` scans before this one, at about this scan's spacing).
+    reach = params.max_speed * max(dt, 0.0) * (1.0 + state.misses)
+    extra, lost, new = reacquire(state, lost, new, z, R, reach)
+    reset = {k: (reach[k] ** 2, params.initial_velocity_std**2) for k, _ in extra}
+    state = update_tracks(state, pairs + extra, z, R, maneuver, params.maneuver_chi2, reset)
+    pairs = pairs + extra
     if pairs:
         rows = np.array([p[0] for p in pairs])
         cols = np.array([p[1] for p in pairs])

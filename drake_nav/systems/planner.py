@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
+from drake_nav.algorithms.gvo import ATTACHED_GAP
 from drake_nav.algorithms.rrt_star import ClearanceMap, plan_path
 from drake_nav.messages import Path, StaticMap
 from drake_nav.params import PlannerParams
@@ -203,7 +204,9 @@ class RRTStarPlanner(LeafSystem):
         berth = self._params.standing_berth
         people = new_people = np.zeros((0, 0), bool)
         if berth > 0.0:  # (off by default: no per-scan work then)
-            people = static_map.person_occupied()
+            # People who stand free only: a track on a block's end or against a wall is most
+            # often a piece of it (in scene4 such berths closed the passages beside them).
+            people = static_map.free_person_occupied(ATTACHED_GAP)
             planned = context.get_abstract_state(int(self._planned_people)).get_value()
             # Only people mapped since the plan can make a "berth" replan (the plan kept the
             # berth from the others, or could not): never a replan at every scan.
