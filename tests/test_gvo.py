@@ -372,6 +372,18 @@ def test_inside_the_margin_facing_a_wall_turns_in_place_to_escape():
     assert not moving.any()  # no arc escapes: the turn is the last resort
 
 
+def test_the_turn_in_place_escape_turns_away_from_the_wall():
+    """Inside the margin with a wall across its front left (0.21 m off, 45 degrees left) and a
+    reference that turns a little left: the turn in place turns right, away from the wall.
+    The turn nearest the reference (left, toward it) opens no forward arc, and a robot that
+    took it and then the turn back swung to and fro beside a wall for 35 s (scene3 seed 7)."""
+    t = np.linspace(-3.0, 3.0, 600)
+    wall = np.column_stack([0.15 + t, 0.15 - t])  # the line x + y = 0.3
+    d = gvo_decide(ORIGIN, np.array([0.7, 0.05]), wall, *NO_TRACKS, GP, PL, np.zeros(2), 0.3)
+    assert d.mode == "avoid" and d.reason.startswith("escape")
+    assert d.command[0] == 0.0 and d.command[1] <= -0.2
+
+
 def people(*rows, sp=0.05, sv=0.1):
     """Several tracks [x, y, vx, vy], radius 0.3 m."""
     means = np.array(rows, float)

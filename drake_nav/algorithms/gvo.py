@@ -316,6 +316,16 @@ def _one_sided(rel: np.ndarray, within: float) -> bool:
     return bool(np.all(unit @ mean > 0.0))
 
 
+def _side_of(rel: np.ndarray, within: float, yaw: float) -> float:
+    """+1 if the points rel (N, 2) within ``within`` (m) lie, on average, to the left of the
+    heading ``yaw``, -1 to the right (the sign of their mean direction's bearing)."""
+    near = rel[np.sum(rel * rel, axis=1) <= within * within]
+    unit = near / np.maximum(np.linalg.norm(near, axis=1, keepdims=True), 1e-12)
+    mean = unit.mean(axis=0)
+    bearing = math.atan2(mean[1], mean[0]) - yaw
+    return 1.0 if math.sin(bearing) >= 0.0 else -1.0
+
+
 def _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit):
     """(action index, reason) or None: where the reference asks to move on but the accepted
     action nearest it (k, by ``cost``) stands (every forward arc near the reference enters
@@ -466,10 +476,16 @@ def gvo_decide(
         # escape: every arc ahead came closer, and standing violates). A last resort (no arc
         # escapes), and only where the points near it lie on one side (boxed in, turning
         # leads nowhere).
-        if not escape.any() and _one_sided(pts - here, d_here + TURN_AWAY_RANGE):
+        # Away from the points only: turning toward them never opens a forward arc, and a
+        # robot that took the turn nearest u* toward them, then (back outside the margin on
+        # the next scan) the turn back, swung to and fro in place beside a wall for 35 s
+        # (scene3 seed 7).
+        rel_near = pts - here
+        if not escape.any() and _one_sided(rel_near, d_here + TURN_AWAY_RANGE):
+            away = -_side_of(rel_near, d_here + TURN_AWAY_RANGE, float(pose[2]))
             escape |= (
                 (np.abs(actions[:, 0]) <= 1e-9)
-                & (np.abs(actions[:, 1]) >= TURN_IN_PLACE_MIN)
+                & (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
                 & np.all(d_s >= d_here, axis=1)
             )
         bad_s[escape] = False
