@@ -18,10 +18,10 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
    is first re-predicted from the last scan with a velocity jump of standard deviation
    ``maneuver_scale x accel_noise_std x dt`` (a step in velocity: the update then reads the
    new velocity from the innovation, where a white-acceleration step of that size read twice
-   the speed of a person who set off, and a standing person walking off at 1.2 m/s was
-   deleted as faster than any walker); a re-acquired
-   one is re-initialised at the measurement (its velocity as uncertain as a new track's, so
-   that the next scans learn it, and the GVO gives it the wide berth of an unknown motion);
+   the speed of a person who set off, and a standing person walking off at 1.5 m/s was
+   deleted as faster than any walker); a re-acquired one is re-initialised at the measurement
+   (its velocity as uncertain as a new track's, so that the next scans learn it, and the GVO
+   gives it the wide berth of an unknown motion);
 4. unassociated tracks coast (prediction only, covariance growing) and are deleted after
    ``max_misses`` (``tentative_max_misses`` before confirmation); unassociated clusters start
    tentative tracks, confirmed after ``confirm_hits``;
@@ -222,9 +222,9 @@ def update_tracks(
     pairs: list[tuple[int, int]],
     z: np.ndarray,
     R: np.ndarray,
-    maneuver: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    maneuver: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
     maneuver_chi2: float = np.inf,
-    reset: dict | None = None,
+    reset: dict[int, tuple[float, float]] | None = None,
 ) -> TrackState:
     """Kalman update of each associated track; hits + 1 and misses reset for them.
 

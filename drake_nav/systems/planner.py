@@ -205,7 +205,7 @@ class RRTStarPlanner(LeafSystem):
         people = new_people = np.zeros((0, 0), bool)
         if berth > 0.0:  # (off by default: no per-scan work then)
             # People who stand free only: a track on a block's end or against a wall is most
-            # often a piece of it (in scene4 such berths closed the passages beside them).
+            # often a piece of that structure, which will not walk off.
             people = static_map.free_person_occupied(ATTACHED_GAP)
             planned = context.get_abstract_state(int(self._planned_people)).get_value()
             # Only people mapped since the plan can make a "berth" replan (the plan kept the
