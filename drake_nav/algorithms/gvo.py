@@ -302,28 +302,18 @@ CREEP_SPEED = 0.05
 TURN_AWAY_RANGE = 0.15
 
 
-def _one_sided(rel: np.ndarray, within: float) -> bool:
-    """Whether the points rel (N, 2) within ``within`` (m) of the origin lie in an open half
-    plane through it (all less than 90 degrees from their mean direction): an obstacle on one
-    side, not a box around the robot."""
+def _one_sided(rel: np.ndarray, within: float) -> np.ndarray | None:
+    """The mean direction (2,) of the points rel (N, 2) within ``within`` (m) of the origin if
+    they lie in an open half plane through it (all less than 90 degrees from that mean: an
+    obstacle on one side, not a box around the robot), else None."""
     near = rel[np.sum(rel * rel, axis=1) <= within * within]
     if len(near) == 0:
-        return False
+        return None
     unit = near / np.maximum(np.linalg.norm(near, axis=1, keepdims=True), 1e-12)
     mean = unit.mean(axis=0)
-    if np.linalg.norm(mean) < 1e-6:
-        return False
-    return bool(np.all(unit @ mean > 0.0))
-
-
-def _side_of(rel: np.ndarray, within: float, yaw: float) -> float:
-    """+1 if the points rel (N, 2) within ``within`` (m) lie, on average, to the left of the
-    heading ``yaw``, -1 to the right (the sign of their mean direction's bearing)."""
-    near = rel[np.sum(rel * rel, axis=1) <= within * within]
-    unit = near / np.maximum(np.linalg.norm(near, axis=1, keepdims=True), 1e-12)
-    mean = unit.mean(axis=0)
-    bearing = math.atan2(mean[1], mean[0]) - yaw
-    return 1.0 if math.sin(bearing) >= 0.0 else -1.0
+    if np.linalg.norm(mean) < 1e-6 or not np.all(unit @ mean > 0.0):
+        return None
+    return mean
 
 
 def _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit):
@@ -474,15 +464,15 @@ def gvo_decide(
         # A turn in place moves no part of the round robot: not worse than now, and it may
         # face the robot to the way out (one that faced a wall it had stopped against had no
         # escape: every arc ahead came closer, and standing violates). A last resort (no arc
-        # escapes), and only where the points near it lie on one side (boxed in, turning
-        # leads nowhere).
-        # Away from the points only: turning toward them never opens a forward arc, and a
+        # escapes), only where the points near it lie on one side (boxed in, turning leads
+        # nowhere), and only away from them: turning toward them opens no forward arc, and a
         # robot that took the turn nearest u* toward them, then (back outside the margin on
-        # the next scan) the turn back, swung to and fro in place beside a wall for 35 s
-        # (scene3 seed 7).
-        rel_near = pts - here
-        if not escape.any() and _one_sided(rel_near, d_here + TURN_AWAY_RANGE):
-            away = -_side_of(rel_near, d_here + TURN_AWAY_RANGE, float(pose[2]))
+        # the next scan) the turn back, swung to and fro beside a wall for 35 s (scene3 seed 7).
+        side = None if escape.any() else _one_sided(pts - here, d_here + TURN_AWAY_RANGE)
+        if side is not None:
+            # Points on the left of the heading (cross product >= 0): turn right.
+            yaw = float(pose[2])
+            away = -1.0 if math.cos(yaw) * side[1] - math.sin(yaw) * side[0] >= 0.0 else 1.0
             escape |= (
                 (np.abs(actions[:, 0]) <= 1e-9)
                 & (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
@@ -491,6 +481,7 @@ def gvo_decide(
         bad_s[escape] = False
     else:
         escape = np.zeros(len(actions), bool)
+    radii = np.asarray(track_radii, float)
     # People within t_d_th.
     people_window = times <= th.t_d_th + 1e-9
     bad_d = np.zeros(xy.shape[:2], bool)
@@ -502,12 +493,10 @@ def gvo_decide(
             times[people_window],
             means,
             covs,
-            np.asarray(track_radii, float) + params.person_margin,
+            radii + params.person_margin,
             platform.robot_radius,
             params.full_propagation,
-            _headway_reach(
-                actions[:, 0], means, np.asarray(track_radii, float), track_moving, pts, params
-            ),
+            _headway_reach(actions[:, 0], means, radii, track_moving, pts, params),
         )
         bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
@@ -522,12 +511,11 @@ def gvo_decide(
         and (len(pts) == 0 or np.all(np.isinf(d_s[0])) or np.min(d_s[0]) > th.dis_sta / 2)
     ):
         return GVODecision(actions[0].copy(), "follow", "", actions, accepted, t_min, horizon)
+    # The weighted 2-norm to the reference, for every choice below.
+    wv, ww = params.w_v, params.w_w
+    to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
     if accepted.any():
-        wv, ww = params.w_v, params.w_w
-        cost = (
-            wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
-        )
-        cost[~accepted] = np.inf
+        cost = np.where(accepted, to_ref, np.inf)
         k = int(np.argmin(cost))
         reason = (
             f"escape: {d_here:.2f} m from static points, inside the {limit:.2f} m margin"
@@ -538,8 +526,6 @@ def gvo_decide(
         if turn is not None:
             k, reason = turn
         return GVODecision(actions[k].copy(), "avoid", reason, actions, accepted, t_min, t_min[k])
-    wv, ww = params.w_v, params.w_w
-    to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
     # The longest-lasting action (the paper); among the ties (t_min is a multiple of dt, so
     # there are many), the one nearest the reference.
     longest = t_min >= t_min.max() - 1e-9
@@ -556,7 +542,7 @@ def gvo_decide(
             times[people_window],
             means,
             covs,
-            np.asarray(track_radii, float) + FALLBACK_MARGIN,
+            radii + FALLBACK_MARGIN,
             platform.robot_radius,
             params.full_propagation,
         )
