@@ -182,7 +182,8 @@ class _EventLog:
                     t,
                     "planner berth",
                     stats.plans,
-                    f"no path keeps the standing berth from standing people: planned without it"
+                    f"no path keeps the standing berth from standing people within berth_detour"
+                    f" of the length without it: planned without it"
                     f" (replan: {stats.reasons[-1]})",
                 )
             if stats.plans and stats.reasons[-1] == "stalled":

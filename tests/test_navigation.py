@@ -209,11 +209,12 @@ def test_a_robot_in_a_dead_end_turns_round_and_reaches_the_goal_behind_it():
 
 
 def test_the_standing_berth_replans_wide_of_a_standing_person_in_closed_loop():
-    """Diagram, the berth option on (1.0 m): in ``stress_stand_then_walk`` the person (radius
-    0.3 m) stands 0.8 m beside the straight way. Once the perception maps it as a standing
-    person, the planner replans (said in the log) to keep robot radius + margin + berth from
-    its surface, measured against the person's true standing position; seed 4, where the robot
-    without the berth meets the person stepping out, then succeeds."""
+    """Diagram, the berth (the default, 1.0 m; set here explicitly): in
+    ``stress_stand_then_walk`` the person (radius 0.3 m) stands 0.8 m beside the straight way.
+    Once the perception maps it as a standing person, the planner replans (said in the log)
+    to keep robot radius + margin + berth from its surface, measured against the person's
+    true standing position; seed 4, where the robot without the berth meets the person
+    stepping out, then succeeds."""
     import dataclasses as dc
 
     s = load_scenario("stress_stand_then_walk")

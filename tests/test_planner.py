@@ -12,12 +12,14 @@ from pydrake.systems.analysis import Simulator
 from drake_nav import load_scenario, scenario_from_string
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_star import (
+    STALL_ATTEMPTS,
     ClearanceMap,
     GeodesicBound,
     fillet_path,
     grid_routes,
     plan_path,
     rasterize,
+    rrt_star,
     sample_distance,
     sample_ellipse,
 )
@@ -471,8 +473,13 @@ def test_planner_keeps_the_berth_from_a_standing_person_and_replans_for_one():
 
     dut, context, _ = plan(_with_person(s, person, 0.0))
     kept = dut.GetOutputPort("path").Eval(context)
-    assert P.planner.standing_berth == 0.0  # the default: no berth
-    off, off_context, _ = _planner_on(_with_person(s, person, 0.0), s.robot.start, s.robot.goal)
+    assert P.planner.standing_berth == berth  # the default
+    off, off_context, _ = _planner_on(
+        _with_person(s, person, 0.0),
+        s.robot.start,
+        s.robot.goal,
+        dc.replace(P.planner, standing_berth=0.0),
+    )
     unkept = off.GetOutputPort("path").Eval(off_context)
     assert _distance_to(unkept, person) - surface < DIS_TH + 0.5
     assert kept.status == "ok"
@@ -508,19 +515,90 @@ def test_planner_drops_the_berth_where_no_path_keeps_it():
     assert stats.berths == (False,) and stats.plans == 1
 
 
-def test_a_robot_facing_a_wall_turns_in_place_where_no_path_leaves_ahead():
-    """At rest at the end of a dead-end pocket 0.8 m wide, facing its end wall 0.4 m ahead,
-    the goal behind. Within the 60 degree turn limit of its heading no edge leaves (no room
-    to turn), so the plan fails as the paper's would; with the first edge free the robot
-    turns in place and every later turn keeps the limit. The system does so on its own and
-    says so in its stats."""
+def test_planner_keeps_the_berth_only_within_its_detour_budget():
+    """A person stands on the straight way. Around them the shortest way that keeps
+    dis_th + berth (tangent, arc, tangent round a disc of radius R = 0.25 + dis_th + 1.0 from
+    4 m either side) is 6.5% longer than the one that keeps dis_th: with a budget of 20% the
+    plan keeps the berth, with none (berth_detour 1.0) it is made without it."""
+    s = load_scenario("empty_room")
+    person = (5.0, 4.0)
+
+    def shortest_round(r, h=4.0):
+        return 2 * np.sqrt(h * h - r * r) + r * (np.pi - 2 * np.arccos(r / h))
+
+    def plan(detour):
+        params = dc.replace(P.planner, standing_berth=1.0, berth_detour=detour)
+        dut, context, _ = _planner_on(
+            _with_person(s, person, 0.0), s.robot.start, s.robot.goal, params
+        )
+        path = dut.GetOutputPort("path").Eval(context)
+        assert path.status == "ok", path.reason
+        length = float(np.sum(np.hypot(np.diff(path.x), np.diff(path.y))))
+        return path, length, dut.GetOutputPort("planner_stats").Eval(context).berths
+
+    wide = shortest_round(0.25 + DIS_TH + 1.0)
+    assert wide / shortest_round(0.25 + DIS_TH) < 1.07
+    kept, kept_length, berths = plan(1.2)
+    assert berths == (True,)
+    assert _distance_to(kept, person) - 0.25 > DIS_TH + 1.0 - 0.1
+    assert kept_length >= wide - 0.05  # no shorter than the shortest way that keeps it
+    dropped, dropped_length, berths = plan(1.0)
+    assert berths == (False,)
+    assert DIS_TH - 0.05 < _distance_to(dropped, person) - 0.25 < DIS_TH + 0.5
+    assert dropped_length < kept_length
+    with pytest.raises(ValueError, match="berth_detour"):
+        dc.replace(P.planner, berth_detour=0.9)
+
+
+def _pocket():
+    """A dead-end pocket 0.8 m wide, its end wall at x = 3.6; the robot at its end facing
+    that wall 0.4 m ahead, the goal behind: (scenario, clearance map)."""
     s = scenario_from_string(
         "world: {bounds: [0, 0, 6, 4], walls: true, boxes: ["
         "{center: [3.7, 2.0], size: [0.2, 1.2]},"
         " {center: [2.8, 1.55], size: [1.6, 0.1]}, {center: [2.8, 2.45], size: [1.6, 0.1]}]}\n"
         "robot: {start: [3.2, 2.0, 0.0], goal: [1.0, 2.0]}\n"
     )
-    cmap = rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05, 0.5)
+    return s, rasterize(lambda p: static_distance(s, p), s.world.bounds, 0.05, 0.5)
+
+
+def test_a_tree_that_cannot_grow_stops_drawing_samples():
+    """The pocket, the robot facing its end wall 0.4 m ahead: within the turn limit no
+    edge leaves the root. Every sample then fails and changes nothing, so the growth ends
+    after max(2 x budget, STALL_ATTEMPTS) of them in a row, not after 20 x budget (which took
+    7 s in a replan of the paper's scene3)."""
+    _, cmap = _pocket()
+    rng = np.random.default_rng(3)
+    drawn = []
+
+    def sampler(n):
+        drawn.append(n)
+        return rng.uniform([0.0, 0.0], [6.0, 4.0], (n, 2))
+
+    budget = 1500
+    tree, goal = rrt_star(
+        np.array([3.2, 2.0, 0.0]),
+        np.array([1.0, 2.0]),
+        cmap,
+        sampler,
+        budget,
+        max_edge=0.6,
+        dis_th=DIS_TH,
+        angle_th=np.deg2rad(60.0),
+    )
+    assert goal < 0 and tree.n < 20  # boxed in: a few nodes of a few cm at most
+    stall = max(2 * budget, STALL_ATTEMPTS)
+    assert stall <= sum(drawn) <= stall + 20 * 256  # the last growth within the first batches
+    assert sum(drawn) < 20 * budget / 4
+
+
+def test_a_robot_facing_a_wall_turns_in_place_where_no_path_leaves_ahead():
+    """At rest at the end of a dead-end pocket 0.8 m wide, facing its end wall 0.4 m ahead,
+    the goal behind. Within the 60 degree turn limit of its heading no edge leaves (no room
+    to turn), so the plan fails as the paper's would; with the first edge free the robot
+    turns in place and every later turn keeps the limit. The system does so on its own and
+    says so in its stats."""
+    s, cmap = _pocket()
     pose = np.array([3.2, 2.0, 0.0])
     kwargs = dict(robot_radius=0.177, kappa_max=KAPPA, bounds=np.array(s.world.bounds))
     angle_th = np.deg2rad(P.planner.angle_th_deg)

@@ -522,6 +522,10 @@ def _edges_ok(tree: Tree, parents: np.ndarray, ang: np.ndarray, angle_th, free_r
     return ok | (parents == 0) if free_root else ok
 
 
+#: Samples in a row that add no node before a tree's growth ends (at least; see rrt_star).
+STALL_ATTEMPTS = 2000
+
+
 def rrt_star(
     start_pose: np.ndarray,
     goal: np.ndarray,
@@ -550,7 +554,11 @@ def rrt_star(
         angle_th: rad, the largest turn between consecutive edges.
         end_threshold: (start, goal) clearance thresholds for the edges that touch them (a
             robot parked near a wall may leave it), default dis_th.
-        max_attempts: cap on samples drawn (default 20 x budget): never a hang.
+        max_attempts: cap on samples drawn (default 20 x budget): never a hang. The growth
+            also ends after max(2 x budget, STALL_ATTEMPTS) samples in a row that added no
+            node (a tree that
+            cannot grow, e.g. a root facing a wall within the turn limit, stays as it is: a
+            failed attempt changes nothing, so more of them only cost time).
         free_root: edges out of the root may leave in any direction (the robot, at rest,
             turns in place first); every other turn keeps angle_th.
 
@@ -563,8 +571,10 @@ def rrt_star(
     tree = Tree.rooted(start, float(start_pose[2]), budget, cmap.clearance_at(*start))
     attempts = 0
     max_attempts = max_attempts or 20 * budget
+    grew_at = 0  # attempts when the last node was added
     batch = np.zeros((0, 2))
-    while tree.n - 1 < budget and attempts < max_attempts:
+    stall = max(2 * budget, STALL_ATTEMPTS)
+    while tree.n - 1 < budget and attempts < max_attempts and attempts - grew_at < stall:
         if len(batch) == 0:
             batch = sampler(min(256, max_attempts - attempts))
             if len(batch) == 0:
@@ -624,6 +634,7 @@ def rrt_star(
         total = tree.cost[cand] + dist[cand]
         j = int(np.argmin(total))
         k = tree.add(a, int(cand[j]), float(total[j]), float(cand_ang[j]), c_a)
+        grew_at = attempts
         _rewire(tree, k, near, dist, cmap, dis_th, angle_th)
     # Connect the goal with the same checks.
     nodes = tree.nodes[: tree.n]

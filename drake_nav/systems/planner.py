@@ -63,6 +63,11 @@ def _distance_to_path(path: Path, p: np.ndarray) -> float:
     return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
 
 
+def _plan_length(result) -> float:
+    """m, the length of an ok plan's smoothed path."""
+    return float(result.smooth["s"][-1])
+
+
 class RRTStarPlanner(LeafSystem):
     """Plans a smooth path from the robot to the goal on the static map (paper Algorithm 1).
 
@@ -234,8 +239,9 @@ class RRTStarPlanner(LeafSystem):
         # After a failure, retry on the map as is (no second, berth-keeping search).
         tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
         tries += [(cmap, False), (cmap, True)]
-        for grid, turned in tries:
-            result = plan_path(
+
+        def plan(grid: ClearanceMap, turned: bool):
+            return plan_path(
                 pose,
                 goal,
                 grid,
@@ -245,7 +251,23 @@ class RRTStarPlanner(LeafSystem):
                 rng=rng_for(self._seed, "planner", stats.plans),
                 turn_in_place=turned,
             )
+
+        for grid, turned in tries:
+            result = plan(grid, turned)
             kept = grid is berth_map
+            if kept and berth_map is not cmap and result.status == "ok":
+                # The berth only where it costs little: a path that keeps it but is more than
+                # berth_detour times as long as the one without it gives way to that one (no
+                # path is shorter than the straight line: within detour of it, no need to ask).
+                detour = self._params.berth_detour
+                straight = float(np.hypot(goal[0] - pose[0], goal[1] - pose[1]))
+                if _plan_length(result) > detour * straight:
+                    plain = plan(cmap, False)
+                    if plain.status == "ok" and (
+                        _plan_length(result) > detour * _plan_length(plain)
+                    ):
+                        result, kept = plain, False
+                break
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
         ms = (time.perf_counter() - start) * 1e3
