@@ -638,6 +638,7 @@ def write_summary(summary: Sequence[dict], out: "str | Path", runs: int | None =
     intro = (
         "# drake-nav bench summary\n\n"
         "Rates over all runs; time to goal: mean ± std over successes; distances surface to "
-        "surface; impact: the largest relative speed at a collision.\n\n"
+        "surface; impact: the largest speed of the robot (not of the person) at a "
+        "collision.\n\n"
     )
     _write_atomic(out / "summary.md", intro + summary_markdown(summary))

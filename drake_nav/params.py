@@ -195,7 +195,10 @@ class PlannerParams(_Validated):
     stall_time: float = num(3.0, gt=0.0)  # s, replan when the robot has not moved 0.1 m for this
     # m, extra clearance the path keeps from cells a standing person marked (people who stand
     # may walk off; 0: off; dropped where no path keeps it; see the README's RRTStarPlanner)
-    standing_berth: float = num(0.0, ge=0.0, le=5.0)
+    standing_berth: float = num(1.0, ge=0.0, le=5.0)
+    # the berth is kept only by a path at most this many times as long as the path without it
+    # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
+    berth_detour: float = num(1.1, ge=1.0)
     seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
@@ -251,6 +254,11 @@ class GVOParams(_Validated):
     # person over the horizon, before stopping (False: stop, as the paper; see the README's
     # GVOSelector)
     contact_fallback: bool = True
+    # where no action is safe and the longest-lasting one leaves less than t_c_th to brake to
+    # rest from its speed (t_min - v / a_max) before its first violation, take the action with
+    # the most such time in hand instead (False: the longest-lasting one, as the paper; see
+    # the README's GVOSelector)
+    brake_aware_fallback: bool = True
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

@@ -192,6 +192,21 @@ def test_a_lidar_dropout_episode_stops_says_why_and_completes(tmp_path):
     assert next(e["message"] for e in events if e["component"] == "lidar").startswith("no scan")
 
 
+def test_in_a_crowd_without_a_safe_action_the_robot_brakes_rather_than_runs():
+    """Diagram, ``stress_crowd_random`` seed 9: walkers close in from behind and ahead and no
+    action keeps clear. The paper's longest-lasting action ran from everything at 1.6 m/s
+    (the follower asked for 0.0-0.2) and met a walker at 0.88 m/s (2026-12-17). With the
+    brake-aware fallback (the default) the robot is at rest, under 0.1 m/s by the
+    simulator's ground truth, whenever anyone touches it, and it never comes near the
+    platform's top speed (it peaks at 1.29 m/s, dodging with time in hand)."""
+    s = load_scenario("stress_crowd_random")
+    assert s.params.gvo.brake_aware_fallback
+    result = run_episode(s, "gvo_rrt", seed=9)
+    assert result.outcome in ("success", "collision")
+    assert result.impact_speed is None or result.impact_speed <= 0.1
+    assert np.max(np.abs(result.trajectory[:, 4])) < 0.9 * s.params.platform.v_max
+
+
 def test_the_stress_suite_has_every_fault_and_behaviour():
     names = SUITES["stress"]
     assert len(names) >= 12

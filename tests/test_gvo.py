@@ -8,6 +8,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_nav import load_scenario
 from drake_nav.algorithms.gvo import (
+    TURN_IN_PLACE_MIN,
     derived_thresholds,
     gvo_decide,
     person_density,
@@ -339,6 +340,8 @@ def test_nothing_forward_admissible_turns_away_from_a_wall_end():
     d = _at_rest(left, (0.8, 0.1))
     assert d.mode == "avoid" and "turn away" in d.reason and "on the left" in d.reason
     assert d.command[1] < 0.0  # away, right
+    # ... and if it stands, it turns at TURN_IN_PLACE_MIN at least (it was 0.04 rad/s).
+    assert d.command[0] > 0.05 or d.command[1] <= -TURN_IN_PLACE_MIN
     assert d.accepted[np.flatnonzero(np.all(d.actions == d.command, axis=1))].all()
     # Without it: the accepted action nearest the reference, a slow turn left.
     nearest = np.argmin(
@@ -453,23 +456,66 @@ def test_contact_fallback_never_speeds_up():
     assert d.command[0] <= 1.0 + 1e-9
 
 
-def test_no_action_clear_takes_the_longest_lasting_one_nearest_the_reference():
-    """Six walkers closing in from every side: no action keeps clear over the 2.7 s window.
-    The paper's rule takes the action whose first violation comes last; t_min is a multiple
-    of dt, so many tie, and of those the one nearest u* is taken."""
-    tracks = people(
+#: Six walkers [x, y, vx, vy] closing in on a robot at the origin from every side.
+SIX_WALKERS = np.array(
+    [
         [-2.0, 0.0, 1.0, 0.0],
         [0.0, 2.0, 0.0, -0.8],
         [0.0, -2.0, 0.0, 0.8],
         [3.5, 0.0, -1.0, 0.0],
         [2.45, 2.4, -0.7, -0.7],
         [2.45, -2.4, -0.7, 0.7],
-    )
+    ]
+)
+
+
+def test_no_action_clear_takes_the_longest_lasting_one_nearest_the_reference():
+    """Six walkers closing in from every side: no action keeps clear over the 2.7 s window.
+    The paper's rule (``brake_aware_fallback`` off) takes the action whose first violation
+    comes last; t_min is a multiple of dt, so many tie, and of those the one
+    nearest u* is taken."""
+    tracks = people(*SIX_WALKERS)
     u_star = np.array([0.3, 0.5])
-    d = decide(np.zeros((0, 2)), u_star=u_star, tracks=tracks)
+    paper = dc.replace(GP, brake_aware_fallback=False)
+    d = decide(np.zeros((0, 2)), u_star=u_star, tracks=tracks, params=paper)
     assert not d.accepted.any() and d.mode == "avoid"
     longest = np.flatnonzero(d.t_min == d.t_min.max())
     assert len(longest) > 1
     cost = (d.actions[longest, 0] - 0.3) ** 2 + GP.w_w * (d.actions[longest, 1] - 0.5) ** 2
     np.testing.assert_allclose(d.command, d.actions[longest[np.argmin(cost)]])
     assert d.chosen_t_min == d.t_min.max()
+
+
+def test_no_action_clear_keeps_the_most_time_in_hand_to_brake():
+    """The six walkers, u* slow (0.1 m/s). An action's time in hand is its t_min less the
+    v / a_max it takes to brake to rest from its speed. Where they start 2-3.5 m off, the
+    paper's longest-lasting action (0.64 m/s, t_min 1.6 s) leaves more than t_c_th in hand,
+    and the default (``brake_aware_fallback`` on) takes it too. Where they start at 0.6 of
+    that, the paper's (0.96 m/s, t_min 0.7 s) leaves 0.22 s, under t_c_th: the one taken
+    instead has the most whole steps of time in hand of all (within dt of the best), is
+    slower, and among those ties is the one nearest u*."""
+    rows = SIX_WALKERS.copy()
+    u_star = np.array([0.1, 0.0])
+    t_c = derived_thresholds(GP, PL).t_c_th
+    assert GP.brake_aware_fallback  # the default
+    off = dc.replace(GP, brake_aware_fallback=False)
+
+    paper = decide(np.zeros((0, 2)), u_star, tracks=people(*rows), params=off)
+    assert paper.chosen_t_min - paper.command[0] / PL.a_max > t_c
+    d = decide(np.zeros((0, 2)), u_star, tracks=people(*rows))
+    np.testing.assert_array_equal(d.command, paper.command)
+    assert d.reason == "no safe action: the longest-lasting one"
+
+    rows[:, :2] *= 0.6
+    paper = decide(np.zeros((0, 2)), u_star, tracks=people(*rows), params=off)
+    assert paper.chosen_t_min - paper.command[0] / PL.a_max < t_c
+    d = decide(np.zeros((0, 2)), u_star, tracks=people(*rows))
+    assert not d.accepted.any() and "the most time in hand to brake" in d.reason
+    in_hand = d.t_min - np.maximum(d.actions[:, 0], 0.0) / PL.a_max
+    k = int(np.flatnonzero(np.all(d.actions == d.command, axis=1))[0])
+    assert in_hand[k] > in_hand.max() - GP.dt
+    assert d.command[0] < paper.command[0] - 0.2
+    steps = np.floor(in_hand / GP.dt + 1e-9)
+    best = np.flatnonzero(steps == steps.max())
+    cost = (d.actions[best, 0] - 0.1) ** 2 + GP.w_w * d.actions[best, 1] ** 2
+    np.testing.assert_allclose(d.command, d.actions[best[np.argmin(cost)]])

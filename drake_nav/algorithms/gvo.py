@@ -25,7 +25,10 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
 7. the choice: the accepted action nearest u* in the weighted 2-norm (beyond the paper: if
    that one stands beside an obstacle ahead on one side while u* moves on, the nearest one
    turning away from it); if none, the rejected action with the largest t_min (the nearest
-   u* among the ties), or — when even that t_min < t_c_th — beyond the paper the action
+   u* among the ties) — beyond the paper, where that one leaves less than t_c_th to brake
+   to rest before its first violation (t_min - v / a_max), the one with the most such time
+   in hand (the brake-aware fallback) — or, when even that t_min < t_c_th, beyond the paper
+   the action
    nearest u*, no faster than the robot goes, that keeps the static margin and comes within
    FALLBACK_MARGIN of no person over the horizon (the contact fallback), else a stop.
 
@@ -339,7 +342,13 @@ def _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit):
         return None  # nothing ahead, or points ahead on both sides (boxed in, a corridor)
     away = -1.0 if side[0] > 0 else 1.0  # turn right from points on the left
     nearest = float(np.min(dist))
-    turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0))
+    # A turn that stands must turn: the nearest reference among all the turns away was a
+    # turn in place at 0.02-0.06 rad/s (the yaw rate nearest u*'s), and the robot stood at a
+    # wall's end for 12 s (the paper's scene4, seed 3, 2026-12-17).
+    turning = (actions[:, 0] > CREEP_SPEED) | (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
+    turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0) & turning)
+    if len(turns) == 0:
+        turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0))
     if len(turns) == 0:
         return None
     k = int(turns[np.argmin(cost[turns])])
@@ -530,6 +539,16 @@ def gvo_decide(
     # there are many), the one nearest the reference.
     longest = t_min >= t_min.max() - 1e-9
     k = int(np.flatnonzero(longest)[np.argmin(to_ref[longest])])
+    brake = np.maximum(actions[:, 0], 0.0) / platform.a_max
+    fallback = "the longest-lasting one"
+    if params.brake_aware_fallback and t_min[k] - brake[k] < th.t_c_th:
+        fallback = "the one with the most time in hand to brake"
+        # Beyond the paper: that action leaves less than t_c_th to brake to rest from its
+        # speed before its first violation; take the one with the most time in hand instead
+        # (t_min less its braking time, in whole steps dt: ties again go to the nearest u*).
+        in_hand = np.floor((t_min - brake) / params.dt + 1e-9) * params.dt
+        most = in_hand >= in_hand.max() - 1e-9
+        k = int(np.flatnonzero(most)[np.argmin(to_ref[most])])
     if t_min[k] < th.t_c_th and params.contact_fallback and len(means):
         # Beyond the paper: every action breaks the margins within t_c_th, so a stop is due;
         # but where people are the cause, the actions that keep the static margin and come
@@ -577,7 +596,7 @@ def gvo_decide(
     return GVODecision(
         actions[k].copy(),
         "avoid",
-        "no safe action: the longest-lasting one",
+        f"no safe action: {fallback}",
         actions,
         accepted,
         t_min,
