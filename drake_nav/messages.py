@@ -266,12 +266,26 @@ class StaticMap:
         fixed = self.occupied() & ~person
         if not fixed.any():
             return person
-        # Distance (m) from every cell to the nearest fixed occupied cell.
-        d = ndimage.distance_transform_edt(~fixed) * self.resolution
         owners = np.where(person, self.owners, -1)
         ids = np.unique(owners[person])
-        nearest = ndimage.minimum(d, labels=owners, index=ids)
-        attached = ids[np.asarray(nearest) <= gap + 1e-9]
+        # Per person, the distance (m) from its cells to the nearest fixed occupied cell, by a
+        # distance transform over its cells' bounding box padded by more than gap (a fixed
+        # cell farther out cannot be within gap: the same answer as over the whole map, at a
+        # small part of its cost; this runs at every scan).
+        pad = int(np.ceil(gap / self.resolution)) + 1
+        h, w = person.shape
+        slices = ndimage.find_objects(np.where(person, owners + 1, 0))
+        attached = []
+        for pid in ids:
+            rows, cols = slices[pid]
+            r0, r1 = max(rows.start - pad, 0), min(rows.stop + pad, h)
+            c0, c1 = max(cols.start - pad, 0), min(cols.stop + pad, w)
+            near = fixed[r0:r1, c0:c1]
+            if not near.any():
+                continue
+            d = ndimage.distance_transform_edt(~near) * self.resolution
+            if np.min(d[owners[r0:r1, c0:c1] == pid]) <= gap + 1e-9:
+                attached.append(pid)
         return person & ~np.isin(owners, attached)
 
     def occupied(self) -> np.ndarray:
