@@ -2,6 +2,7 @@
 
 import dataclasses as dc
 import time
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -159,7 +160,7 @@ class RRTStarPlanner(LeafSystem):
         path: Path,
         stats: PlannerStats,
         cmap: ClearanceMap,
-        berth_map: ClearanceMap,
+        berth_map: Callable[[], ClearanceMap],
         pose,
         goal,
         map_t,
@@ -183,8 +184,10 @@ class RRTStarPlanner(LeafSystem):
         if len(ahead) and np.min(cmap.clearance(ahead)) < limit:
             return "blocked"
         kept = stats.berths[-1] if stats.berths else True
-        if kept and berth_map is not cmap and np.min(berth_map.clearance(ahead)) < limit:
-            return "berth"
+        if kept and len(ahead):
+            grid = berth_map()  # (only here: a distance transform)
+            if grid is not cmap and np.min(grid.clearance(ahead)) < limit:
+                return "berth"
         return None
 
     def _update(self, context: Context, state: State) -> None:
@@ -208,7 +211,7 @@ class RRTStarPlanner(LeafSystem):
         )
         berth = self._params.standing_berth
         people = new_people = np.zeros((0, 0), bool)
-        if berth > 0.0:  # (off by default: no per-scan work then)
+        if berth > 0.0:  # (0: off, no per-scan work then)
             # People who stand free only: a track on a block's end or against a wall is most
             # often a piece of that structure, which will not walk off.
             people = static_map.free_person_occupied(ATTACHED_GAP)
@@ -220,7 +223,7 @@ class RRTStarPlanner(LeafSystem):
             path,
             stats,
             cmap,
-            cmap.with_berth(new_people, berth) if berth > 0.0 else cmap,
+            lambda: cmap.with_berth(new_people, berth) if berth > 0.0 else cmap,
             pose,
             goal,
             static_map.t,
