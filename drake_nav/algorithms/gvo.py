@@ -28,9 +28,9 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
    u* among the ties) — beyond the paper, where that one leaves less than t_c_th to brake
    to rest before its first violation (t_min - v / a_max), the one with the most such time
    in hand (the brake-aware fallback) — or, when even that t_min < t_c_th, beyond the paper
-   the action
-   nearest u*, no faster than the robot goes, that keeps the static margin and comes within
-   FALLBACK_MARGIN of no person over the horizon (the contact fallback), else a stop.
+   the action nearest u*, no faster than the robot goes, that keeps the static margin and
+   comes within FALLBACK_MARGIN of no person over the horizon (the contact fallback), else a
+   stop.
 
 ``p_th`` maps to a Mahalanobis radius: ``f_d > p_th`` exactly when
 ``delta^T Sigma^-1 delta < -2 ln p_th`` (p_th = 0.1: 2.15 standard deviations).
@@ -345,10 +345,9 @@ def _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit):
     # A turn that stands must turn: the nearest reference among all the turns away was a
     # turn in place at 0.02-0.06 rad/s (the yaw rate nearest u*'s), and the robot stood at a
     # wall's end for 12 s (the paper's scene4, seed 3, 2026-12-17).
+    away_ok = accepted & (away * actions[:, 1] > 0.0)
     turning = (actions[:, 0] > CREEP_SPEED) | (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
-    turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0) & turning)
-    if len(turns) == 0:
-        turns = np.flatnonzero(accepted & (away * actions[:, 1] > 0.0))
+    turns = np.flatnonzero(away_ok & turning if np.any(away_ok & turning) else away_ok)
     if len(turns) == 0:
         return None
     k = int(turns[np.argmin(cost[turns])])

@@ -556,9 +556,8 @@ def rrt_star(
             robot parked near a wall may leave it), default dis_th.
         max_attempts: cap on samples drawn (default 20 x budget): never a hang. The growth
             also ends after max(2 x budget, STALL_ATTEMPTS) samples in a row that added no
-            node (a tree that
-            cannot grow, e.g. a root facing a wall within the turn limit, stays as it is: a
-            failed attempt changes nothing, so more of them only cost time).
+            node (a tree that cannot grow, e.g. a root facing a wall within the turn limit,
+            stays as it is: a failed attempt changes nothing, so more only cost time).
         free_root: edges out of the root may leave in any direction (the robot, at rest,
             turns in place first); every other turn keeps angle_th.
 

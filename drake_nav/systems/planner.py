@@ -78,12 +78,15 @@ class RRTStarPlanner(LeafSystem):
     strays more than ``replan_deviation`` from the path, or (after a failure) when the map has
     changed. Each plan draws from ``rng_for(seed, "planner", plan number)``.
 
-    Beyond the paper: cells that a standing person's returns marked (the map's ``owners``) are
-    kept ``standing_berth`` farther away than fixed obstacles, since a person who stands may
-    walk off across the path (the farther the path passes, the longer the robot has to see
-    the first step). A path that keeps the berth is checked against it too (a person mapped
-    near it makes a replan, reason ``berth``); where no path keeps it (start or goal inside
-    it, a passage too narrow), the plan is made without it, and checked without it.
+    Beyond the paper: cells that a person standing free marked (the map's ``owners``, less
+    those within ATTACHED_GAP of a fixed cell) are kept ``standing_berth`` farther away than
+    fixed obstacles, since a person who stands may walk off across the path (the farther the
+    path passes, the longer the robot has to see the first step). The berth is kept only
+    where it costs little: a berth path more than ``berth_detour`` times the length of the
+    plan without it (same draws) gives way to that plan. A path that keeps the berth is
+    checked against it too (a person mapped near it makes a replan, reason ``berth``); where
+    no path keeps it (start or goal inside it, a passage too narrow, or too long a detour),
+    the plan is made without it, and checked without it.
 
     A robot that has not moved STALL_DISTANCE for ``stall_time`` seconds while it has a path
     replans from where it stands (reason ``stalled``): the path it has may be one it cannot
