@@ -239,6 +239,11 @@ class GVOParams(_Validated):
     # the path at any moment: standing_headway x the action's speed more (0: off; see the
     # README's GVOSelector)
     standing_headway: float = num(0.0, ge=0.0, le=5.0)
+    # s, toward the walkers the robot trails (ahead, walking away from it): each action keeps
+    # (their speed + its speed) x (reaction_time + its speed / a_max) more, the ground one who
+    # turns back closes while the robot reacts and brakes to rest (0: off; see the README's
+    # GVOSelector)
+    reaction_time: float = num(0.1, ge=0.0, le=2.0)
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
     w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
     full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)

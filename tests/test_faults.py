@@ -1,5 +1,6 @@
 """Faults (the scenario's `faults` section) and what the stack does about them."""
 
+import dataclasses as dc
 import json
 import re
 
@@ -198,13 +199,53 @@ def test_in_a_crowd_without_a_safe_action_the_robot_brakes_rather_than_runs():
     (the follower asked for 0.0-0.2) and met a walker at 0.88 m/s (2026-12-17). With the
     brake-aware fallback (the default) the robot is at rest, under 0.1 m/s by the
     simulator's ground truth, whenever anyone touches it, and it never comes near the
-    platform's top speed (it peaks at 1.29 m/s, dodging with time in hand)."""
+    platform's top speed (it peaks at 1.29 m/s, dodging with time in hand). The trailing
+    reach (on by default since, and not what this test is about) is off: with it the
+    episode takes another course (seed 9: the robot at rest when touched)."""
     s = load_scenario("stress_crowd_random")
     assert s.params.gvo.brake_aware_fallback
+    s.params.gvo = dc.replace(s.params.gvo, reaction_time=0.0)
     result = run_episode(s, "gvo_rrt", seed=9)
     assert result.outcome in ("success", "collision")
     assert result.impact_speed is None or result.impact_speed <= 0.1
     assert np.max(np.abs(result.trajectory[:, 4])) < 0.9 * s.params.platform.v_max
+
+
+TRAIL = """
+time_limit: 13
+world: {bounds: [0, 0, 14, 4], walls: true}
+robot: {start: [1, 2, 0], goal: [13, 2]}
+pedestrians:
+  - {waypoints: [[2.3, 2], [13.8, 2]], speed: 0.6, sway: 0.0, behavior: reverse,
+     behavior_time: 10}
+"""
+
+
+@pytest.mark.parametrize("reaction_time", [0.1, 0.0])
+def test_behind_a_walker_the_robot_keeps_the_room_to_stop_if_they_turn_back(reaction_time):
+    """Diagram: a walker 0.6 m/s walks ahead of the robot down a corridor-like room, its way,
+    and turns back at 10 s. By the simulator's ground truth over 8-10 s (the robot caught up
+    and follows at the walker's pace), the gap between surfaces is at least person_margin
+    + (0.6 + v)(reaction_time + v / a_max), with v the robot's true speed: 0.73 m at 0.6 m/s,
+    the ground the walker closes, turning back, while the robot reacts and brakes to rest;
+    without the trailing reach (reaction_time 0) it follows 0.39 m behind (2026-12-17), less
+    than that. Either way the robot is at rest (under 0.1 m/s) if the walker touches it."""
+    s = scenario_from_string(TRAIL)
+    gvo, pl = s.params.gvo, s.params.platform
+    assert gvo.reaction_time == 0.1  # the default
+    s.params.gvo = dc.replace(gvo, reaction_time=reaction_time)
+    result = run_episode(s, "gvo_rrt", seed=0)
+    t, x, y, _, v, _, px, py = result.trajectory.T
+    steady = (t >= 8.0) & (t <= 10.0)
+    gap = np.hypot(px - x, py - y)[steady] - s.pedestrians[0].radius - pl.robot_radius
+    v = v[steady]
+    assert np.all(v > 0.4)  # following, not standing
+    need = gvo.person_margin + (0.6 + v) * (0.1 + v / pl.a_max)
+    if reaction_time > 0.0:
+        assert np.all(gap >= need)
+    else:
+        assert np.all(gap < need)
+    assert result.impact_speed is None or result.impact_speed <= 0.1
 
 
 def test_the_stress_suite_has_every_fault_and_behaviour():

@@ -8,11 +8,14 @@ from pydrake.systems.analysis import Simulator
 
 from drake_nav import load_scenario
 from drake_nav.algorithms.gvo import (
+    TRAILING_CONE,
     TURN_IN_PLACE_MIN,
     derived_thresholds,
     gvo_decide,
     person_density,
     sample_actions,
+    trailing,
+    trailing_reach,
 )
 from drake_nav.algorithms.kinematics import arc_poses
 from drake_nav.messages import Tracks
@@ -268,6 +271,65 @@ def test_headway_keeps_a_gap_that_grows_with_speed():
     fast = decide(np.zeros((0, 2)), u_star=(1.0, 0.0), tracks=tracks, params=with_headway)
     slow = decide(np.zeros((0, 2)), u_star=(0.25, 0.0), tracks=tracks, params=with_headway)
     assert not fast.accepted[0] and slow.accepted[0]
+
+
+def test_the_robot_trails_the_walkers_ahead_who_walk_away_from_it():
+    """Robot at the origin facing +x. Trailed: ahead, walking, the velocity within
+    TRAILING_CONE (60 degrees) of the line from the robot to them."""
+    inside, outside = TRAILING_CONE - 0.1, TRAILING_CONE + 0.1
+    rows = [
+        ([1.0, 0.0, 1.0, 0.0], True),  # ahead, walking the robot's way
+        ([1.0, 0.0, np.cos(inside), np.sin(inside)], True),
+        ([1.0, 0.0, np.cos(outside), np.sin(outside)], False),  # crossing
+        ([1.0, 0.0, -1.0, 0.0], False),  # head-on
+        ([-1.0, 0.0, -1.0, 0.0], False),  # behind, walking away
+        ([1.0, 1.0, 0.0, 1.0], True),  # ahead on the left, away along the line (45 deg)
+        ([1.0, 0.0, 0.0, 0.0], False),  # standing
+    ]
+    means = np.array([r for r, _ in rows])
+    np.testing.assert_array_equal(trailing(ORIGIN, means), [t for _, t in rows])
+    # The tracker's flags decide who walks where given.
+    flags = np.array([False] + [True] * (len(rows) - 1))
+    assert not trailing(ORIGIN, means, flags)[0]
+    # Turned round (facing -x), the one behind is the one trailed.
+    assert trailing(np.array([0.0, 0.0, np.pi]), means).tolist()[3:5] == [False, True]
+
+
+def test_trailing_reach_is_the_ground_a_walker_turning_back_closes_while_the_robot_stops():
+    """(s_p + v) (reaction_time + v / a_max), by hand: s_p = 1.2 m/s, a_max = 2 m/s^2,
+    reaction 0.1 s; v = 0.8 m/s: 2.0 x 0.5 = 1.0 m; v = 0: 1.2 x 0.1 = 0.12 m. Off
+    (reaction_time 0): None; a head-on walker: 0."""
+    means = np.array([[1.0, 0.0, 1.2, 0.0], [2.0, 0.0, -1.0, 0.0]])
+    reach = trailing_reach(np.array([0.8, 0.0]), ORIGIN, means, None, GP, PL)
+    np.testing.assert_allclose(reach, [[1.0, 0.0], [0.12, 0.0]])
+    assert (
+        trailing_reach(np.array([0.8]), ORIGIN, means, None, dc.replace(GP, reaction_time=0.0), PL)
+        is None
+    )
+
+
+def test_behind_a_walker_the_robot_keeps_the_gap_it_needs_to_stop_if_they_turn_back():
+    """A walker 0.6 m (surfaces) beyond person_margin ahead, walking away at 1 m/s; the
+    follower asks for 1 m/s. Without the trailing reach (reaction_time 0) the robot follows
+    at 1 m/s (the gap stays). With 0.1 s: the fastest action that keeps
+    (1 + v)(0.1 + v / 2) <= 0.6 m solves v^2 + 1.2 v - 1 = 0, v = 0.566 m/s (less the
+    p_th reach of the small covariance). Head-on (walking toward the robot) the reach is not
+    applied: the decision is the same with and without it."""
+    x = PL.robot_radius + 0.3 + GP.person_margin + 0.6
+    away = person(x, 0.0, 1.0, 0.0, sp=0.02, sv=0.02)
+    off = dc.replace(GP, reaction_time=0.0)
+    free = decide(np.zeros((0, 2)), tracks=away, params=off)
+    assert free.accepted[0]
+    np.testing.assert_allclose(free.command, [1.0, 0.0])
+    kept = decide(np.zeros((0, 2)), tracks=away)
+    assert not kept.accepted[0]
+    v_bound = (-1.2 + np.sqrt(1.2**2 + 4.0)) / 2.0
+    assert 0.35 < kept.command[0] <= v_bound
+    head_on = person(x + 2.0, 0.0, -1.0, 0.0, sp=0.02, sv=0.02)
+    a = decide(np.zeros((0, 2)), tracks=head_on)
+    b = decide(np.zeros((0, 2)), tracks=head_on, params=off)
+    np.testing.assert_array_equal(a.command, b.command)
+    np.testing.assert_array_equal(a.accepted, b.accepted)
 
 
 def test_standing_headway_slows_the_robot_only_beside_people_who_stand():

@@ -19,7 +19,9 @@ Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
    constant-velocity propagation with the cross-covariance), delta the robot-person offset
    shortened by both radii and ``person_margin`` (zero when they overlap: f_d = 1 at contact,
    or closer than the margin; optional time headways, beyond the paper, widen the reach with
-   the action's speed, toward every track or the ones that stand free);
+   the action's speed, toward every track or the ones that stand free; and, by default,
+   toward the walkers the robot trails, :func:`trailing_reach`: the ground one who turns back
+   closes while the robot reacts and brakes to rest);
 6. :func:`first_violation` — t_min(u): the earliest time D_s < robot radius + margin or
    f_d > p_th (the horizon if never);
 7. the choice: the accepted action nearest u* in the weighted 2-norm (beyond the paper: if
@@ -298,6 +300,51 @@ def _headway_reach(
     return np.abs(np.asarray(v, float))[:, None] * per_track[None, :]
 
 
+#: rad: a walker ahead whose velocity points within this of the line from the robot to them
+#: walks away from the robot (the robot trails them; for :func:`trailing_reach`).
+TRAILING_CONE = math.radians(60.0)
+
+
+def trailing(pose, means: np.ndarray, moving=None) -> np.ndarray:
+    """(T,) bool: the tracks the robot trails: ahead of it (in front of its axle line),
+    walking (``moving``; None: faster than CREEP_SPEED), and walking away from it (the velocity
+    within TRAILING_CONE of the line from the robot to them)."""
+    means = np.asarray(means, float).reshape(-1, 4)
+    rel = means[:, :2] - np.asarray(pose[:2], float)
+    yaw = float(pose[2])
+    ahead = rel @ np.array([math.cos(yaw), math.sin(yaw)]) > 0.0
+    speed = np.hypot(means[:, 2], means[:, 3])
+    walking = speed > CREEP_SPEED if moving is None else np.asarray(moving, bool).reshape(-1)
+    away = np.sum(rel * means[:, 2:], axis=1) >= math.cos(TRAILING_CONE) * speed * np.hypot(
+        rel[:, 0], rel[:, 1]
+    )
+    return ahead & walking & away & (speed > 0.0)
+
+
+def trailing_reach(v: np.ndarray, pose, means, moving, params, platform) -> np.ndarray | None:
+    """(A, T) m added to the reach of the walkers the robot trails (:func:`trailing`): the
+    ground a walker who turns back at their speed s_p closes while the robot, at the action's
+    speed v, reacts (``params.reaction_time``) and brakes to rest (v / a_max), at the closing
+    speed s_p + v: (s_p + v) (reaction_time + v / a_max). None: off, or no one trailed."""
+    if params.reaction_time <= 0.0 or len(means) == 0:
+        return None
+    trailed = trailing(pose, means, moving)
+    if not trailed.any():
+        return None
+    v = np.abs(np.asarray(v, float))
+    speed = np.where(trailed, np.hypot(means[:, 2], means[:, 3]), 0.0)
+    closing = speed[None, :] + v[:, None]
+    return np.where(
+        trailed[None, :], closing * (params.reaction_time + v[:, None] / platform.a_max), 0.0
+    )
+
+
+def _sum_reach(*reaches):
+    """The sum of the (A, T) reaches that are not None (None if all are)."""
+    given = [r for r in reaches if r is not None]
+    return sum(given[1:], given[0]) if given else None
+
+
 #: m/s: slower actions count as standing (for the turn away, below).
 CREEP_SPEED = 0.05
 
@@ -403,8 +450,9 @@ def gvo_decide(
         acceleration_window: s; if set, actions are limited to what the platform's
             acceleration limits reach from ``velocity`` in that time.
         track_moving: (T,) bool, the tracks that walk; the others stand, and those standing
-            free (:func:`free_standing`) get ``params.standing_headway`` (None: every track
-            walks).
+            free (:func:`free_standing`) get ``params.standing_headway``, the walking ones
+            the robot trails the trailing reach (:func:`trailing_reach`; None: every track
+            faster than CREEP_SPEED walks).
     """
     empty = np.zeros((0, 2))
 
@@ -504,7 +552,10 @@ def gvo_decide(
             radii + params.person_margin,
             platform.robot_radius,
             params.full_propagation,
-            _headway_reach(actions[:, 0], means, radii, track_moving, pts, params),
+            _sum_reach(
+                _headway_reach(actions[:, 0], means, radii, track_moving, pts, params),
+                trailing_reach(actions[:, 0], pose, means, track_moving, params, platform),
+            ),
         )
         bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
