@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+import drake_nav.systems.planner
 from drake_nav import load_scenario, scenario_from_string
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_star import (
@@ -17,6 +18,7 @@ from drake_nav.algorithms.rrt_star import (
     GeodesicBound,
     fillet_path,
     grid_routes,
+    length_bound,
     plan_path,
     rasterize,
     rrt_star,
@@ -548,6 +550,78 @@ def test_planner_keeps_the_berth_only_within_its_detour_budget():
     assert dropped_length < kept_length
     with pytest.raises(ValueError, match="berth_detour"):
         dc.replace(P.planner, berth_detour=0.9)
+
+
+TWO_GAPS = scenario_from_string(
+    "world: {bounds: [0, 0, 10, 8], walls: true, boxes: ["
+    "{center: [5.0, 1.4], size: [0.2, 2.8]}, {center: [5.0, 6.0], size: [0.2, 1.2]}]}\n"
+    "robot: {start: [1.0, 4.0, 0.0], goal: [9.0, 4.0]}\n"
+)  # a wall across the room with a gap on the straight way (y 2.8-5.4) and one far off (6.6-8)
+
+
+def test_no_path_is_shorter_than_its_length_bound():
+    """length_bound errs low: on the two-gap room and an empty room, each with a person
+    standing by the straight way, with and without the person's berth, every path plan_path
+    returns (three seeds) is at least as long; and the bound is more than the straight line
+    where the berth closes the near gap (the way round is through the far one)."""
+    person = (5.0, 3.6)
+    bounds = {}
+    for s in (TWO_GAPS, load_scenario("empty_room")):
+        sm = _with_person(s, person, 0.0)
+        plain = ClearanceMap.from_occupancy(sm.occupied(), sm.origin, sm.resolution)
+        berth = plain.with_berth(sm.free_person_occupied(0.2), 1.0)
+        start, goal = np.asarray(s.robot.start, float), np.asarray(s.robot.goal, float)
+        for name, cmap in (("plain", plain), ("berth", berth)):
+            bound = length_bound(start, goal, cmap, P.planner, robot_radius=0.177)
+            bounds[s is TWO_GAPS, name] = bound
+            for seed in range(3):
+                r = plan_path(
+                    start, goal, cmap, P.planner, robot_radius=0.177, kappa_max=KAPPA,
+                    rng=np.random.default_rng(seed),
+                )  # fmt: skip
+                assert r.status == "ok", r.reason
+                assert float(r.smooth["s"][-1]) >= bound
+    straight = float(np.hypot(*(np.asarray(TWO_GAPS.robot.goal) - TWO_GAPS.robot.start[:2])))
+    assert bounds[True, "berth"] > 1.1 * straight
+    assert bounds[True, "plain"] <= straight + 1e-9
+
+
+def test_planner_skips_a_berth_search_that_could_not_be_within_its_budget(monkeypatch):
+    """A person stands in the gap on the straight way; kept 1 m off, the only way is the far
+    gap (about 10.2 m against 8.0). length_bound says so before the search: the planner makes
+    the plain plan only (one search, not two) and takes it, the decision the two searches make
+    (the berth plan, searched here with the same draws, is more than berth_detour times the
+    plain one)."""
+    person = (5.0, 3.6)
+    sm = _with_person(TWO_GAPS, person, 0.0)
+    params = dc.replace(P.planner, standing_berth=1.0)
+    calls = []
+    real = drake_nav.systems.planner.plan_path
+
+    def counted(*args, **kwargs):
+        calls.append(args[2])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(drake_nav.systems.planner, "plan_path", counted)
+    dut, context, _ = _planner_on(sm, TWO_GAPS.robot.start, TWO_GAPS.robot.goal, params)
+    path = dut.GetOutputPort("path").Eval(context)
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    assert path.status == "ok" and stats.berths == (False,)
+    assert len(calls) == 1
+    plain = ClearanceMap.from_occupancy(sm.occupied(), sm.origin, sm.resolution)
+    berth = plain.with_berth(sm.free_person_occupied(0.2), 1.0)
+
+    def search(cmap):
+        return real(
+            np.asarray(TWO_GAPS.robot.start, float), np.asarray(TWO_GAPS.robot.goal, float),
+            cmap, params, robot_radius=0.177, kappa_max=KAPPA, rng=rng_for(0, "planner", 0),
+        )  # fmt: skip
+
+    p, b = search(plain), search(berth)
+    assert b.status == "ok" and p.status == "ok"
+    assert b.smooth["s"][-1] > params.berth_detour * p.smooth["s"][-1]
+    np.testing.assert_allclose(path.x, p.smooth["x"])
+    assert _distance_to(path, person) - 0.25 < 1.0  # through the near gap, past the person
 
 
 def _pocket():

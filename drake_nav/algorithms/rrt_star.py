@@ -52,6 +52,7 @@ __all__ = [
     "Tree",
     "fillet_path",
     "grid_routes",
+    "length_bound",
     "plan_path",
     "rasterize",
     "reachable",
@@ -731,6 +732,23 @@ class PlanResult:
     ellipse: tuple | None  # (centre, a, b, angle) of the informed ellipse
     nodes_used: int  # nodes added over all passes
     first_path_time: float | None = None  # s of wall time until the first pass found a path
+
+
+def length_bound(
+    start_pose: np.ndarray, goal: np.ndarray, cmap: ClearanceMap, params, *, robot_radius: float
+) -> float:
+    """m: no path :func:`plan_path` returns on ``cmap`` (same arguments) is shorter; inf where
+    the goal is cut off, 0 where the start or goal lies within the robot radius (no plan).
+
+    Its smoothed path keeps clearance above dis_th, less near a start or goal that sits nearer
+    (the thresholds of ``ends_for``), so the geodesic bound at the smallest of them holds."""
+    start = np.asarray(start_pose[:2], float)
+    goal = np.asarray(goal, float)
+    c_start, c_goal = (float(c) for c in cmap.clearance(np.vstack([start, goal])))
+    if min(c_start, c_goal) < robot_radius:
+        return 0.0
+    th = min(robot_radius + params.clearance_margin, c_start - 1e-3, c_goal - 1e-3)
+    return GeodesicBound.build(cmap, start, goal, th).shortest
 
 
 def plan_path(

@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
 from drake_nav.algorithms.gvo import ATTACHED_GAP
-from drake_nav.algorithms.rrt_star import ClearanceMap, plan_path
+from drake_nav.algorithms.rrt_star import ClearanceMap, length_bound, plan_path
 from drake_nav.messages import Path, StaticMap
 from drake_nav.params import PlannerParams
 from drake_nav.seeding import rng_for
@@ -83,7 +83,9 @@ class RRTStarPlanner(LeafSystem):
     fixed obstacles, since a person who stands may walk off across the path (the farther the
     path passes, the longer the robot has to see the first step). The berth is kept only
     where it costs little: a berth path more than ``berth_detour`` times the length of the
-    plan without it (same draws) gives way to that plan. A path that keeps the berth is
+    plan without it (same draws) gives way to that plan; where the berth map's
+    :func:`length_bound` already exceeds ``berth_detour`` times the plain plan's length, the
+    berth search is not made (the same decision). A path that keeps the berth is
     checked against it too (a person mapped near it makes a replan, reason ``berth``); where
     no path keeps it (start or goal inside it, a passage too narrow, or too long a detour),
     the plan is made without it, and checked without it.
@@ -246,34 +248,54 @@ class RRTStarPlanner(LeafSystem):
         tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
         tries += [(cmap, False), (cmap, True)]
 
+        made: dict = {}
+
         def plan(grid: ClearanceMap, turned: bool):
-            return plan_path(
-                pose,
-                goal,
-                grid,
-                self._params,
-                robot_radius=self._radius,
-                kappa_max=self._kappa,
-                rng=rng_for(self._seed, "planner", stats.plans),
-                turn_in_place=turned,
-            )
+            # (The same draws for every search of this replan: each one is made once.)
+            key = (grid is berth_map, turned)
+            if key not in made:
+                made[key] = plan_path(
+                    pose,
+                    goal,
+                    grid,
+                    self._params,
+                    robot_radius=self._radius,
+                    kappa_max=self._kappa,
+                    rng=rng_for(self._seed, "planner", stats.plans),
+                    turn_in_place=turned,
+                )
+            return made[key]
 
         for grid, turned in tries:
-            result = plan(grid, turned)
             kept = grid is berth_map
-            if kept and berth_map is not cmap and result.status == "ok":
+            if kept and berth_map is not cmap:
                 # The berth only where it costs little: a path that keeps it but is more than
                 # berth_detour times as long as the one without it gives way to that one (no
                 # path is shorter than the straight line: within detour of it, no need to ask).
                 detour = self._params.berth_detour
                 straight = float(np.hypot(goal[0] - pose[0], goal[1] - pose[1]))
-                if _plan_length(result) > detour * straight:
+                bound = length_bound(
+                    pose, goal, berth_map, self._params, robot_radius=self._radius
+                )
+                if bound > detour * straight:
+                    # No berth path can be within detour of the straight line, so the plain
+                    # plan is made either way: first, and where no berth path can be within
+                    # detour of it either, the berth search is not made (the same decision).
                     plain = plan(cmap, False)
-                    if plain.status == "ok" and (
-                        _plan_length(result) > detour * _plan_length(plain)
-                    ):
+                    if plain.status == "ok" and bound > detour * _plan_length(plain):
                         result, kept = plain, False
-                break
+                        break
+                result = plan(grid, turned)
+                if result.status == "ok":
+                    if _plan_length(result) > detour * straight:
+                        plain = plan(cmap, False)
+                        if plain.status == "ok" and (
+                            _plan_length(result) > detour * _plan_length(plain)
+                        ):
+                            result, kept = plain, False
+                    break
+                continue
+            result = plan(grid, turned)
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
         ms = (time.perf_counter() - start) * 1e3
