@@ -293,6 +293,8 @@ def test_the_robot_trails_the_walkers_ahead_who_walk_away_from_it():
     assert not trailing(ORIGIN, means, flags)[0]
     # Turned round (facing -x), the one behind is the one trailed.
     assert trailing(np.array([0.0, 0.0, np.pi]), means).tolist()[3:5] == [False, True]
+    with pytest.raises(ValueError, match=r"track_moving: shape \(2,\), expected \(7,\)"):
+        trailing(ORIGIN, means, np.array([True, False]))
 
 
 def test_trailing_reach_is_the_ground_a_walker_turning_back_closes_while_the_robot_stops():

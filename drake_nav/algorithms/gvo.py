@@ -62,6 +62,8 @@ __all__ = [
     "person_mahalanobis2",
     "sample_actions",
     "static_distances",
+    "trailing",
+    "trailing_reach",
 ]
 
 
@@ -300,6 +302,10 @@ def _headway_reach(
     return np.abs(np.asarray(v, float))[:, None] * per_track[None, :]
 
 
+#: m/s: slower actions count as standing (for the turn away, below), slower tracks (without
+#: the tracker's flags) as not walking (for :func:`trailing`).
+CREEP_SPEED = 0.05
+
 #: rad: a walker ahead whose velocity points within this of the line from the robot to them
 #: walks away from the robot (the robot trails them; for :func:`trailing_reach`).
 TRAILING_CONE = math.radians(60.0)
@@ -314,7 +320,12 @@ def trailing(pose, means: np.ndarray, moving=None) -> np.ndarray:
     yaw = float(pose[2])
     ahead = rel @ np.array([math.cos(yaw), math.sin(yaw)]) > 0.0
     speed = np.hypot(means[:, 2], means[:, 3])
-    walking = speed > CREEP_SPEED if moving is None else np.asarray(moving, bool).reshape(-1)
+    if moving is None:
+        walking = speed > CREEP_SPEED
+    else:
+        walking = np.asarray(moving, bool).reshape(-1)
+        if walking.shape != speed.shape:
+            raise ValueError(f"track_moving: shape {walking.shape}, expected {speed.shape}")
     away = np.sum(rel * means[:, 2:], axis=1) >= math.cos(TRAILING_CONE) * speed * np.hypot(
         rel[:, 0], rel[:, 1]
     )
@@ -344,9 +355,6 @@ def _sum_reach(*reaches):
     given = [r for r in reaches if r is not None]
     return sum(given[1:], given[0]) if given else None
 
-
-#: m/s: slower actions count as standing (for the turn away, below).
-CREEP_SPEED = 0.05
 
 #: m beyond the static margin within which a static point ahead makes the turn away.
 TURN_AWAY_RANGE = 0.15
