@@ -741,14 +741,21 @@ def length_bound(
     the goal is cut off, 0 where the start or goal lies within the robot radius (no plan).
 
     Its smoothed path keeps clearance above dis_th, less near a start or goal that sits nearer
-    (the thresholds of ``ends_for``), so the geodesic bound at the smallest of them holds."""
+    (:func:`_end_thresholds`), so the geodesic bound at the smallest of them holds."""
     start = np.asarray(start_pose[:2], float)
     goal = np.asarray(goal, float)
     c_start, c_goal = (float(c) for c in cmap.clearance(np.vstack([start, goal])))
     if min(c_start, c_goal) < robot_radius:
         return 0.0
-    th = min(robot_radius + params.clearance_margin, c_start - 1e-3, c_goal - 1e-3)
+    dis_th = robot_radius + params.clearance_margin
+    th = min(_end_thresholds(dis_th, c_start, c_goal))
     return GeodesicBound.build(cmap, start, goal, th).shortest
+
+
+def _end_thresholds(th: float, c_start: float, c_goal: float) -> tuple[float, float]:
+    """The clearance thresholds at start and goal: th, or less where the robot or goal sits
+    nearer (c_start, c_goal m: a robot parked beside a wall must still leave it)."""
+    return min(th, c_start - 1e-3), min(th, c_goal - 1e-3)
 
 
 def plan_path(
@@ -804,9 +811,7 @@ def plan_path(
         )
 
     def ends_for(th: float) -> tuple[float, float]:
-        """The thresholds at start and goal: th, or less where the robot or goal sits nearer
-        (a robot parked beside a wall must still leave it)."""
-        return min(th, c_start - 1e-3), min(th, c_goal - 1e-3)
+        return _end_thresholds(th, c_start, c_goal)
 
     ends = ends_for(dis_th)
     if not reachable(cmap, start, goal, min(ends)):
