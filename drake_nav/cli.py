@@ -167,6 +167,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         print(json.dumps(info))
         return EXIT_OK
     print(f"scenario      {scenario.name}: status {report.status} {report.result.reason}".rstrip())
+    if report.status == "ok":
+        print(f"source        {report.source}")
     print(f"planning time {info['planning_time_s'] * 1e3:.1f} ms", end="")
     if info["first_path_time_s"] is not None:
         print(f" (first path after {info['first_path_time_s'] * 1e3:.1f} ms)")
@@ -350,8 +352,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--json",
         action="store_true",
-        help="print one JSON object: status, planning_time_s, first_path_time_s, path_length, "
-        "raw_path_length, min_clearance, max_curvature (and reason)",
+        help="print one JSON object: status, source, planning_time_s, first_path_time_s, "
+        "path_length, raw_path_length, min_clearance, max_curvature (and reason)",
     )
     p.set_defaults(func=_cmd_plan)
     p = sub.add_parser(

@@ -95,7 +95,7 @@ class EpisodeResult:
     trajectory: np.ndarray = dc.field(repr=False, default_factory=lambda: np.zeros((0, 6)))
     trajectory_columns: list = dc.field(repr=False, default_factory=list)
     track_rows: list = dc.field(repr=False, default_factory=list)
-    #: The planner's paths as planned: (t, x, y) per new ``ok`` path (gvo_rrt only).
+    #: The planner's paths as planned: (t, x, y, source) per new ``ok`` path (gvo_rrt only).
     paths: list = dc.field(repr=False, default_factory=list)
     #: The scenario file the episode ran (copied to ``scenario.yaml`` by write_episode).
     scenario_source: str = ""
@@ -170,6 +170,14 @@ class _EventLog:
             elif path.status == "ok" and self._last.get("planner") not in (None, "ok"):
                 self._note(t, "planner", "ok", "planned a path again")
             stats = self._eval(nav.planner, "planner_stats")
+            if stats.plans and stats.sources[-1]:
+                self._note(
+                    t,
+                    "planner plan",
+                    stats.plans,
+                    f"plan {stats.plans} ({stats.reasons[-1]}): {stats.lengths[-1]:.2f} m from"
+                    f" {stats.sources[-1]}",
+                )
             if stats.plans and stats.reasons[-1] == "berth":
                 self._note(
                     t,
@@ -277,7 +285,7 @@ def run_episode(
                 if key != last_path:
                     last_path = key
                     if path.status == "ok":
-                        paths.append((path.t, path.x.copy(), path.y.copy()))
+                        paths.append((path.t, path.x.copy(), path.y.copy(), path.source))
             log.check(t_next)
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
@@ -368,11 +376,11 @@ def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
     header = ["t", "id", "px", "py", "vx", "vy", *cov, "moving"]
     _atomic_write(out / "tracks.csv", _csv_text(header, rows))
     path_rows = (
-        [k, float(t), float(x), float(y)]
-        for k, (t, xs, ys) in enumerate(result.paths)
+        [k, float(t), float(x), float(y), source]
+        for k, (t, xs, ys, source) in enumerate(result.paths)
         for x, y in zip(xs, ys, strict=True)
     )
-    _atomic_write(out / "paths.csv", _csv_text(["plan", "t", "x", "y"], path_rows))
+    _atomic_write(out / "paths.csv", _csv_text(["plan", "t", "x", "y", "source"], path_rows))
     lines = "".join(f"{t:9.3f}  {c:8s} {m}\n" for t, c, m in result.events)
     _atomic_write(out / "events.log", lines)
     names = ["result.json", "trajectory.csv", "tracks.csv", "paths.csv", "events.log"]

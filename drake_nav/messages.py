@@ -15,6 +15,7 @@ import numpy as np
 from scipy import ndimage
 
 __all__ = [
+    "PATH_SOURCES",
     "PATH_STATUSES",
     "Clusters",
     "LidarScan",
@@ -382,6 +383,10 @@ class Tracks:
 #: Path statuses: `none` before the first plan, `ok` a usable path, the others a failure.
 PATH_STATUSES = ("none", "ok", "no_path", "goal_in_obstacle", "start_in_obstacle")
 
+#: Where a planned path came from: the RRT*'s tree after the first, low-density pass or after
+#: an informed pass (Algorithm 1), or a grid route (``planner.grid_route``, for comparison).
+PATH_SOURCES = ("rrt_first", "rrt_informed", "grid")
+
 
 @dc.dataclass(frozen=True, eq=False)
 class Path:
@@ -395,6 +400,8 @@ class Path:
         status: one of PATH_STATUSES; arrays are empty unless ``ok``.
         reason: human-readable detail for a failure status.
         t: s, simulated time the path was planned.
+        source: one of PATH_SOURCES for a planned path ("" for a path made elsewhere, and
+            for a failure).
     """
 
     x: np.ndarray
@@ -405,6 +412,7 @@ class Path:
     status: str = "ok"
     reason: str = ""
     t: float = 0.0
+    source: str = ""
 
     def __post_init__(self) -> None:
         c = "Path"
@@ -419,6 +427,11 @@ class Path:
             raise MessageError(f"{c}: an `ok` path needs at least 2 points, got {n}")
         if self.status != "ok" and n:
             raise MessageError(f"{c}: a `{self.status}` path carries no points")
+        if self.source not in ("", *PATH_SOURCES) or (self.source and self.status != "ok"):
+            raise MessageError(
+                f"{c}.source: {self.source!r} must be one of {PATH_SOURCES} for an `ok` path,"
+                f" or '' (a path made elsewhere; every failure)"
+            )
         s = arrays["s"]
         if n and (abs(s[0]) > 1e-12 or np.any(np.diff(s) < 0)):
             raise MessageError(f"{c}.s: must start at 0 and be non-decreasing")

@@ -17,7 +17,7 @@ This module is pure Python (no pydrake), so the algorithm cores can import it.
 import dataclasses as dc
 import math
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, ClassVar
 
 from drake_nav.validation import ConfigError, check_values, num
 
@@ -186,11 +186,36 @@ class PlannerParams(_Validated):
     angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
     max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's node budget
     path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, spacing of the resampled spline
-    # beyond the paper (False: as the paper; see the README's RRTStarPlanner): shortest grid
-    # routes checked like the tree's edges as first paths and candidates; the informed set cut
-    # to where a geodesic (Dijkstra) bound admits a path shorter than c_best
-    grid_route: bool = True
+    # Beyond the paper, each with the failure it answers (off, 1: Algorithm 1 as written; see
+    # docs/planner.md). informed passes, each a tree of its own in the informed set of the
+    # best path so far: one pass at the Fig. 3 density leaves the tree short of the best
+    # corridor in clutter
+    informed_rounds: int = num(4, ge=1, le=20)
+    # the informed set cut to where a geodesic (Dijkstra) lower bound admits a path shorter
+    # than c_best: the ellipse alone spends samples behind walls no short path passes
     geodesic_informed: bool = True
+    # the informed set grows over each pass from the geodesic bound's shortest corridor to
+    # c_best: a tree spread over the whole set rarely threads the shortest corridor's gaps
+    geodesic_levels: bool = True
+    # c_best follows the tree's own path to the goal as it improves (Gammell et al.'s
+    # informed RRT*): measured, no shorter paths (off; see docs/planner.md)
+    shrink_informed: bool = False
+    # where no node can turn toward the sample, the new node is turned to within 0.9 angle_th
+    # of its nearest node's heading (the paper moves it in distance only): a robot facing
+    # away from its goal (a replan after a dodge) otherwise wastes most samples on nodes the
+    # turn check refuses
+    steer_turn: bool = True
+    # the node extended is the nearest from which the sample lies within 0.9 angle_th of its
+    # heading: RRT*'s rewiring straightens the tree into rays, and extending the Euclidean
+    # nearest node, which may point away, puts the new node where the sample did not ask
+    reachable_nearest: bool = True
+    # samples one plan (in closed loop one replan, over all its searches) may draw: its
+    # informed rounds, and a first pass that has found no path, stop there, so a replan
+    # returns its best path within a bounded time; a count, so a seed still fixes the plan
+    sample_budget: int = num(6000, ge=100, le=10_000_000)
+    # the shortest grid routes (Dijkstra) as candidate paths (for comparison only: the path
+    # then no longer comes from the RRT*)
+    grid_route: bool = False
     replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
     stall_time: float = num(3.0, gt=0.0)  # s, replan when the robot has not moved 0.1 m for this
     # m, extra clearance the path keeps from cells a standing person marked (people who stand
@@ -200,6 +225,22 @@ class PlannerParams(_Validated):
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)
     seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
+
+    #: The switches of the additions to Algorithm 1 and their values in the paper's planner.
+    PAPER_SWITCHES: ClassVar[dict] = {
+        "informed_rounds": 1,
+        "geodesic_informed": False,
+        "geodesic_levels": False,
+        "shrink_informed": False,
+        "steer_turn": False,
+        "reachable_nearest": False,
+        "grid_route": False,
+    }
+
+    def as_paper(self) -> "PlannerParams":
+        """These parameters with every addition to Algorithm 1 switched off (the paper's
+        planner: one first pass, one informed pass in the ellipse, steering in distance)."""
+        return dc.replace(self, **self.PAPER_SWITCHES)
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.first_density > self.density:

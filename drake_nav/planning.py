@@ -3,8 +3,8 @@
 ``plan_on_scenario`` rasterises the scenario's walls, boxes and cylinders (5 cm cells), plans
 with the paper's Algorithm 1 from the robot's start to its goal, and measures the result against
 the exact geometry: the smoothed path's clearance is checked analytically every 1 cm.
-``plot_plan`` draws the paper's Fig. 3: the trees, the informed ellipse, the raw path and the
-spline.
+``plot_plan`` draws the paper's Fig. 3: the trees, the informed ellipse, the tree's path and the
+smoothed one, labelled with where the path came from.
 """
 
 import dataclasses as dc
@@ -32,9 +32,15 @@ class PlanReport:
     min_clearance: float | None  # m, from the spline (1 cm samples) to the nearest surface
     max_curvature: float | None  # 1/m
 
+    @property
+    def source(self) -> str:
+        """Where the path came from (messages.PATH_SOURCES; "" unless ok)."""
+        return self.result.source
+
     def summary(self) -> dict:
         keys = (
             "status",
+            "source",
             "planning_time_s",
             "first_path_time_s",
             "path_length",
@@ -102,6 +108,7 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
     from matplotlib.patches import Circle, Ellipse, Polygon
 
     fig, ax = plt.subplots(figsize=(8, 6.5))
@@ -120,12 +127,14 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
     for cyl in w.cylinders:
         ax.add_patch(Circle(cyl.center, cyl.radius, color="0.55"))
     r = report.result
+    # The first pass's tree in grey, the informed passes' in blue (the last one darkest).
     for i, tree in enumerate(r.trees):
         child = np.arange(1, tree.n)
         seg = np.stack([tree.nodes[tree.parent[child]], tree.nodes[child]], axis=1)
-        colour = "0.8" if i < len(r.trees) - 1 else "tab:blue"
-        for a, b in seg:
-            ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=0.5, alpha=0.7)
+        colour = "0.7" if i == 0 else "tab:blue"
+        alpha = 0.7 if i == 0 or i == len(r.trees) - 1 else 0.25
+        label = "first pass" if i == 0 else ("informed passes" if i == 1 else None)
+        ax.add_collection(LineCollection(seg, colors=colour, lw=0.5, alpha=alpha, label=label))
     if r.ellipse is not None:
         centre, a, b, ang = r.ellipse
         ax.add_patch(
@@ -141,9 +150,10 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
             )
         )
     if len(r.raw):
-        ax.plot(r.raw[:, 0], r.raw[:, 1], "k.-", lw=1, ms=3, label="raw RRT* path")
+        raw_label = "grid route (shortcut)" if r.source == "grid" else f"tree path ({r.source})"
+        ax.plot(r.raw[:, 0], r.raw[:, 1], "k.-", lw=1, ms=3, label=raw_label)
     if r.smooth is not None:
-        ax.plot(r.smooth["x"], r.smooth["y"], color="tab:red", lw=2, label="spline")
+        ax.plot(r.smooth["x"], r.smooth["y"], color="tab:red", lw=2, label="smoothed path")
     for i, ped in enumerate(scenario.pedestrians):
         wp = np.asarray(ped.waypoints, float).reshape(-1, 2)
         if len(wp) == 0:  # behavior random: its walk is drawn per seed
@@ -161,7 +171,10 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
     ax.plot(*scenario.robot.goal, "r*", ms=12, label="goal")
     title = f"{scenario.name}: {report.status}"
     if report.path_length is not None:
-        title += f", {report.path_length:.2f} m, {1e3 * report.planning_time_s:.0f} ms"
+        title += (
+            f", {report.path_length:.2f} m from {report.source},"
+            f" {1e3 * report.planning_time_s:.0f} ms"
+        )
     ax.set_title(title)
     ax.set_aspect("equal")
     ax.set_xlim(x0 - 0.3, x1 + 0.3)

@@ -91,19 +91,23 @@ def _ellipse_axes(cov: np.ndarray, d2: float = ELLIPSE_68_D2):
     return float(a), float(b), angle
 
 
-def _read_csv(path: Path) -> tuple[list, np.ndarray]:
+def _read_csv(path: Path, text: tuple = ()) -> tuple[list, np.ndarray, dict]:
+    """(header, data, texts) of a CSV file: its numeric columns, and the columns named in
+    ``text`` (where present) as {name: [value per row]}."""
     with open(path, newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))
     if not rows:
         raise ConfigError(str(path), "(header)", "", "empty file")
     header = rows[0]
+    if any(len(r) != len(header) for r in rows[1:]):
+        raise ConfigError(str(path), "(rows)", "", "rows and header differ in length")
+    keep = [i for i, h in enumerate(header) if h not in text]
     try:
-        data = np.array([[float(v) for v in r] for r in rows[1:]], float)
+        data = np.array([[float(r[i]) for i in keep] for r in rows[1:]], float)
     except ValueError as e:
         raise ConfigError(str(path), "(rows)", "", f"not numeric: {e}") from None
-    if len(rows) > 1 and data.shape[1] != len(header):
-        raise ConfigError(str(path), "(rows)", "", "rows and header differ in length")
-    return header, data.reshape(-1, len(header))
+    texts = {header[i]: [r[i] for r in rows[1:]] for i in range(len(header)) if i not in keep}
+    return [header[i] for i in keep], data.reshape(-1, len(keep)), texts
 
 
 def load_run(run_dir: "str | Path") -> dict:
@@ -130,7 +134,10 @@ def load_run(run_dir: "str | Path") -> dict:
         f = d / f"{name}.csv"
         if not f.is_file():
             raise ConfigError(None, "RUN_DIR", str(d), f"holds no {name}.csv")
-        out[name] = _read_csv(f)
+        header, data, texts = _read_csv(f, text=("source",) if name == "paths" else ())
+        out[name] = (header, data)
+        if name == "paths":
+            out["path_sources"] = texts.get("source", [""] * len(data))
     return out
 
 
@@ -155,16 +162,20 @@ def fig7a(run: dict, path: "str | Path") -> Path:
     _ph, pdata = run["paths"]
     if len(pdata):
         plans = pdata[:, 0].astype(int)
+        sources = np.asarray(run["path_sources"])
         for k in np.unique(plans):
             sel = plans == k
             last = k == plans.max()
+            source = f", {sources[sel][0]}" if sources[sel][0] else ""
             ax.plot(
                 pdata[sel, 2],
                 pdata[sel, 3],
                 color="tab:red",
                 lw=2 if last else 1,
                 alpha=1.0 if last else 0.35,
-                label="spline (last plan)" if last else ("earlier plans" if k == 0 else None),
+                label=f"path (last plan{source})"
+                if last
+                else ("earlier plans" if k == 0 else None),
             )
     ax.plot(tr["x"], tr["y"], color="k", lw=1.5, label="robot")
     n_ped = sum(1 for h in tr if h.startswith("ped") and h.endswith("_x"))

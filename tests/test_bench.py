@@ -211,6 +211,7 @@ def test_plot_an_episode_dir_and_bad_dirs(tmp_path, capsys):
     assert main(["run", "crossing", "--method", "gvo_rrt", "--out", str(run)]) == 0
     paths = _rows(run / "paths.csv")
     assert paths and int(paths[-1]["plan"]) >= 0  # gvo_rrt records its plans
+    assert {row["source"] for row in paths} <= {"rrt_first", "rrt_informed"}  # the RRT*'s
     assert main(["plot", str(run)]) == 0
     for name in ("fig7a.png", "fig7b.png"):
         assert (run / name).read_bytes()[:4] == b"\x89PNG"

@@ -125,6 +125,19 @@ def test_path_status_and_arc_length():
         Path(x=s, y=s, theta=s, curvature=s, s=s[::-1])
 
 
+def test_a_path_says_where_it_came_from():
+    s = np.array([0.0, 0.5, 1.0])
+    for source in ("rrt_first", "rrt_informed", "grid", ""):
+        assert (
+            Path(x=s, y=0 * s, theta=0 * s, curvature=0 * s, s=s, source=source).source == source
+        )
+    with pytest.raises(MessageError, match=r"Path.source: 'astar' must be one of"):
+        Path(x=s, y=0 * s, theta=0 * s, curvature=0 * s, s=s, source="astar")
+    z = np.zeros(0)
+    with pytest.raises(MessageError, match=r"Path.source: 'rrt_first'.*every failure"):
+        Path(z, z, z, z, z, status="no_path", source="rrt_first")
+
+
 def test_static_map_owners_mark_the_cells_a_standing_person_marked():
     grid = np.full((4, 6), -1.0)
     grid[1, 2] = grid[2, 4] = 2.0

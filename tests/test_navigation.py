@@ -114,6 +114,21 @@ def test_builtin_scenarios_succeed_with_gvo_rrt(name):
             assert r.min_pedestrian_distance > 0.0
 
 
+def test_every_plan_of_an_episode_says_where_its_path_came_from():
+    """Each ok plan is a line in events.log naming its source and length, and the same
+    source rides on the path the follower got (paths.csv's rows): the RRT*'s, by default."""
+    r = run_episode(load_scenario("scene3"), "gvo_rrt", seed=0)
+    lines = [m for _, c, m in r.events if c == "planner plan"]
+    assert len(lines) == len(r.paths) >= 1
+    for line, (_, x, y, source) in zip(lines, r.paths, strict=True):
+        assert source in ("rrt_first", "rrt_informed")
+        assert line.endswith(f"from {source}")
+        # (the polyline through the path's 5 cm samples: within 1% of its arc length)
+        chord = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+        stated = float(line.split(": ")[1].split(" m ")[0])
+        assert abs(chord - stated) <= 0.01 * stated + 0.005
+
+
 def test_same_seed_gives_byte_identical_trajectories(tmp_path):
     s = load_scenario("crossing")
     for k in (0, 1):
@@ -162,7 +177,7 @@ def test_cli_run_writes_its_files(tmp_path, capsys):
     assert len(tracks[0].split(",")) == 6 + 16 + 1 and len(tracks) > 10
     assert tracks[0].split(",")[-1] == "moving"
     # gvo plans nothing: paths.csv has its header only; the scenario is copied alongside.
-    assert (out / "paths.csv").read_text().splitlines() == ["plan,t,x,y"]
+    assert (out / "paths.csv").read_text().splitlines() == ["plan,t,x,y,source"]
     assert (out / "scenario.yaml").read_text() == Path(
         load_scenario("crossing").source
     ).read_text()
@@ -223,9 +238,9 @@ def test_the_standing_berth_replans_wide_of_a_standing_person_in_closed_loop():
     assert r.outcome == "success"
     assert any(c == "planner berth" and "replanned" in m for _, c, m in r.events)
     person = np.array(s.pedestrians[0].waypoints[0])
-    _, first_x, first_y = r.paths[0]
+    _, first_x, first_y, _ = r.paths[0]
     assert np.min(np.hypot(first_x - person[0], first_y - person[1])) < 1.0  # straight by it
-    t, x, y = r.paths[1]
+    t, x, y, _ = r.paths[1]
     assert t < s.pedestrians[0].start_time - s.pedestrians[0].start_time_jitter  # still standing
     keep = 0.3 + s.params.platform.robot_radius + s.params.planner.clearance_margin + 1.0
     assert np.min(np.hypot(x - person[0], y - person[1])) > keep - 0.1  # the grid's slack

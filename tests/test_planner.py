@@ -17,6 +17,7 @@ from drake_nav.algorithms.rrt_star import (
     ClearanceMap,
     GeodesicBound,
     fillet_path,
+    grid_plan,
     grid_routes,
     length_bound,
     plan_path,
@@ -780,8 +781,8 @@ robot: {start: [1.0, 2.0, 0.0], goal: [9.0, 2.0]}
 def test_a_narrow_gap_is_found_and_the_path_is_near_the_shortest(seed):
     """A 0.8 m gap (2 dis_th + 0.25 m) at the far end of a wall: the plan goes through it and
     stays within 5% of the shortest way (bounded above by a path along the wall's top, as
-    GAP_FEASIBLE). (Without the grid route, 10 seeds gave 10.86-12.6 m in up to 0.66 s; with
-    it, 10.87 m on every seed.)"""
+    GAP_FEASIBLE). (The RRT* alone: 10.82-11.23 m over 10 seeds; the earlier tree, before the
+    informed rounds and reachable steering, 10.86-12.6 m.)"""
     s = scenario_from_string(NARROW)
     report = plan_on_scenario(s, seed=seed)
     assert report.status == "ok", report.result.reason
@@ -794,22 +795,36 @@ def test_a_narrow_gap_is_found_and_the_path_is_near_the_shortest(seed):
     assert report.planning_time_s < 1.0
 
 
-def test_without_the_additions_the_planner_is_the_papers():
-    """grid_route and geodesic_informed off: no grid route, the ellipse only;
-    the same bounds hold (the paper's Algorithm 1 as it was)."""
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_without_the_additions_the_planner_is_the_papers(seed):
+    """Every addition off: one first pass and one informed pass, both RRT* trees, the informed
+    ellipse that of c_best (the first path after its shortcut: Algorithm 1's matrix), edges
+    within max_edge; the same bounds hold."""
     s = scenario_from_string(CLUTTER)
-    params = dc.replace(P.planner, grid_route=False, geodesic_informed=False)
+    params = P.planner.as_paper()
     s = dc.replace(s, params=dc.replace(s.params, planner=params))
-    report = plan_on_scenario(s, seed=1)
+    report = plan_on_scenario(s, seed=seed)
     assert report.status == "ok", report.result.reason
+    assert report.source in ("rrt_first", "rrt_informed")
     check_bounds(report, s)
-    ellipse_nodes = report.result.trees[-1].nodes[1 : report.result.trees[-1].n]
+    first, informed = report.result.trees
     centre, a, b, angle = report.result.ellipse
+    start, goal = np.array(s.robot.start[:2]), np.array(s.robot.goal)
+    c_best = report.result.c_best
+    assert a == pytest.approx(c_best / 2)
+    assert b == pytest.approx(np.sqrt(c_best**2 - np.sum((goal - start) ** 2)) / 2)
+    np.testing.assert_allclose(centre, (start + goal) / 2)
+    for tree in (first, informed):
+        child = np.arange(1, tree.n)
+        edges = np.linalg.norm(tree.nodes[child] - tree.nodes[tree.parent[child]], axis=1)
+        assert np.all(edges <= P.planner.max_edge + 1e-9)
+    # Informed nodes are samples inside the ellipse, or samples moved toward a node inside it
+    # (in distance only, the paper's "adjust"): inside it too (it is convex); the goal node
+    # sits on its boundary.
     u = np.array([np.cos(angle), np.sin(angle)])
-    rel = ellipse_nodes - centre
+    rel = informed.nodes[1:] - centre
     inside = (rel @ u / a) ** 2 + (rel @ np.array([-u[1], u[0]]) / b) ** 2
-    # Every informed node is a sample steered at most max_edge toward it from the tree.
-    assert np.mean(inside <= 1.0) > 0.9
+    assert np.all(inside <= 1.0 + 1e-6)
 
 
 def test_a_stalled_robot_replans_from_where_it_stands():
@@ -840,19 +855,35 @@ def _interior_clearance(report, scenario) -> float:
 
 
 def test_a_roomier_route_within_two_percent_is_preferred(monkeypatch):
-    """GAP: the shortest route grazes the wall's corners at dis_th; one keeping more room is
-    under 2% longer. With the preference the path is that one (more clearance, at most 2%
-    longer, by the exact geometry); without it (tolerance 0), the tighter one."""
+    """GAP (a wall at x = 5 with a gap for y in [4.5, 6]): two routes through the gap, level
+    from x = 4 to 6, one 2 cm above dis_th over the gap's lower edge, one 0.42 m above it, 1.6%
+    longer (by hand: 2 hypot(3, y - 2) + 2). The roomier one is smoothed and returned; with no
+    tolerance (0), the shorter. Judged by the exact geometry."""
     import drake_nav.algorithms.rrt_star as rrt
 
     s = scenario_from_string(GAP)
-    roomy = plan_on_scenario(s, seed=0)
-    monkeypatch.setattr(rrt, "ROOM_TOLERANCE", 0.0)
-    tight = plan_on_scenario(s, seed=0)
-    assert roomy.status == tight.status == "ok"
-    assert roomy.path_length <= 1.02 * tight.path_length
-    assert _interior_clearance(roomy, s) >= _interior_clearance(tight, s) + 0.02
-    check_bounds(roomy, s)
+    cmap = sample_distance(lambda p: static_distance(s, p), s.world.bounds, 0.05)
+    start, goal = np.array([1.0, 2.0]), np.array([9.0, 2.0])
+
+    def route(y):
+        chain = np.array([start, [4.0, y], [6.0, y], goal])
+        return rrt._Route(chain, chain, DIS_TH, chain, "rrt_informed")
+
+    tight, roomy = route(4.5 + DIS_TH + 0.02), route(4.92)
+    assert roomy.length == pytest.approx(1.016 * tight.length, abs=0.002 * tight.length)
+    problem = rrt._problem(
+        np.array([*start, 0.0]), goal, cmap, P.planner, P.platform.robot_radius, KAPPA,
+        rng_for(0, "planner", 0), None, False,
+    )  # fmt: skip
+    picks = {}
+    for tolerance in (0.02, 0.0):
+        monkeypatch.setattr(rrt, "ROOM_TOLERANCE", tolerance)
+        smooth, picked = rrt._smooth_routes(problem, [tight, roomy])
+        fine = np.column_stack([smooth["x"], smooth["y"]])
+        inner = (smooth["s"] > 0.5) & (smooth["s"] < smooth["s"][-1] - 0.5)
+        picks[tolerance] = (picked, float(np.min(static_distance(s, fine[inner]))))
+    assert picks[0.02][0] is roomy and picks[0.0][0] is tight
+    assert picks[0.02][1] >= picks[0.0][1] + 0.05
 
 
 def test_a_map_of_known_geometry_is_a_tighter_lower_bound():
@@ -920,3 +951,145 @@ def test_a_fillet_keeps_corners_closer_than_its_merge_distance():
     assert off(kept) <= radius * (1.0 / np.cos(turn / 2) - 1.0) + 1e-3
     assert off(merged) > 2 * off(kept)
     assert np.max(np.abs(kept["curvature"])) <= 1.0 / radius + 1e-9
+
+
+# --- where the path comes from, the informed rounds and their budget -------------------------
+
+
+def _tree_edges(trees) -> set:
+    """Every parent -> child edge of the trees, as rounded point pairs."""
+    edges = set()
+    for tree in trees:
+        xy = np.round(tree.nodes, 9)
+        for k in range(1, tree.n):
+            edges.add((tuple(xy[tree.parent[k]]), tuple(xy[k])))
+    return edges
+
+
+@pytest.mark.parametrize("text", [GAP, NARROW, CLUTTER])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_path_is_a_branch_of_an_rrt_star_tree(text, seed):
+    """By default the path is the RRT*'s: its raw path runs from the root along parent ->
+    child edges of one of the plan's trees to the goal node, and its source says which pass
+    grew that tree (the first tree is the first pass's)."""
+    s = scenario_from_string(text)
+    report = plan_on_scenario(s, seed=seed)
+    assert report.status == "ok"
+    r = report.result
+    assert r.source in ("rrt_first", "rrt_informed")
+    raw = np.round(r.raw, 9)
+    steps = {(tuple(a), tuple(b)) for a, b in itertools.pairwise(raw)}
+    owners = [i for i, tree in enumerate(r.trees) if steps <= _tree_edges([tree])]
+    assert owners, "the raw path is not a branch of any tree"
+    assert (owners[0] == 0) == (r.source == "rrt_first")
+    np.testing.assert_allclose(raw[0], s.robot.start[:2], atol=1e-9)
+    np.testing.assert_allclose(raw[-1], s.robot.goal, atol=1e-9)
+
+
+def test_grid_routes_are_a_switch_for_comparison():
+    """planner.grid_route on: the shortest grid routes compete with the tree's paths (a grid
+    route wins somewhere); grid_plan alone returns one, through NARROW's gap, shortcut and
+    smoothed like the tree's paths, no shorter than the geodesic bound."""
+    s = scenario_from_string(NARROW)
+    with_grid = dc.replace(s, params=dc.replace(s.params, planner=dc.replace(
+        P.planner, grid_route=True)))  # fmt: skip
+    sources = {plan_on_scenario(with_grid, seed=k).source for k in range(3)}
+    assert "grid" in sources
+    cmap = sample_distance(lambda p: static_distance(s, p), s.world.bounds, 0.05)
+    r = grid_plan(np.array(s.robot.start), np.array(s.robot.goal), cmap, P.planner,
+                  robot_radius=P.platform.robot_radius, kappa_max=KAPPA)  # fmt: skip
+    assert r.status == "ok" and r.source == "grid"
+    sm = r.smooth
+    crossing = np.argmin(np.abs(sm["x"] - 5.0))
+    assert 5.2 + DIS_TH - 0.01 <= sm["y"][crossing] <= 6.0 - DIS_TH + 0.01
+    bound = length_bound(np.array(s.robot.start), np.array(s.robot.goal), cmap, P.planner,
+                         robot_radius=P.platform.robot_radius)  # fmt: skip
+    assert sm["s"][-1] >= bound
+
+
+def _plan_boxes(seed, map_seed=0, **overrides):
+    s = _boxes_map(map_seed)
+    cmap = sample_distance(lambda p: static_distance(s, p), [0, 0, 10, 10], 0.05, 0.5)
+    params = dc.replace(P.planner, clearance_margin=0.1, **overrides)
+    return plan_path(
+        np.array([0.5, 0.5, np.pi / 4]), np.array([9.5, 9.5]), cmap, params, robot_radius=0.2,
+        kappa_max=np.pi / 0.8, rng=rng_for(seed, "planner", 0), bounds=np.array([0, 0, 10, 10.0]),
+    )  # fmt: skip
+
+
+def test_more_informed_rounds_only_add_candidates():
+    """The rounds share the first pass and the first round's draws: four rounds keep every
+    candidate of one (their path is at most the roomy preference's tolerance longer, twice)
+    and, over seeds on a cluttered map, make shorter paths."""
+    one = [_plan_boxes(seed, informed_rounds=1) for seed in range(5)]
+    four = [_plan_boxes(seed, informed_rounds=4) for seed in range(5)]
+    for a, b in zip(one, four, strict=True):
+        assert a.status == b.status == "ok"
+        assert len(a.trees) == 2 and len(b.trees) == 5
+        np.testing.assert_array_equal(a.trees[1].nodes, b.trees[1].nodes)
+        assert b.smooth["s"][-1] <= 1.0404 * a.smooth["s"][-1]
+    assert np.mean([b.smooth["s"][-1] for b in four]) < np.mean([a.smooth["s"][-1] for a in one])
+
+
+def test_a_plan_draws_no_more_than_its_sample_budget():
+    for budget in (600, 2000):
+        for seed in range(3):
+            r = _plan_boxes(seed, sample_budget=budget)
+            assert r.samples <= budget
+            assert r.status == "ok" or "sample_budget" in r.reason
+    # Too few to find a path at all: said so.
+    r = _plan_boxes(0, map_seed=7, sample_budget=100)
+    assert r.status == "no_path" and "sample_budget (100 samples)" in r.reason
+
+
+def _record_informed(monkeypatch):
+    """Each informed draw as (c_best of the set, points drawn, the set)."""
+    import drake_nav.algorithms.rrt_star as rrt
+
+    draws = []
+    original = rrt._InformedSet.__call__
+
+    def call(self, n):
+        pts = original(self, n)
+        draws.append((self.c_best, pts, self))
+        return pts
+
+    monkeypatch.setattr(rrt._InformedSet, "__call__", call)
+    return draws
+
+
+def test_the_informed_set_shrinks_with_the_trees_path(monkeypatch):
+    """shrink_informed (levels off): within a round, the set's c_best never grows, and where
+    the tree finds a way shorter than the first path (benchmark map 8: 16.3 m, then 14.6 m)
+    it ends below the round's first; each draw lies in the ellipse of its c_best. Off, it
+    stays."""
+    draws = _record_informed(monkeypatch)
+    _plan_boxes(0, map_seed=8, informed_rounds=1, geodesic_levels=False, shrink_informed=True)
+    levels = [c for c, _, _ in draws]
+    assert np.all(np.diff(levels) <= 0) and levels[-1] < 0.97 * levels[0]
+    for c_best, pts, informed in draws:
+        rel = pts - informed.centre
+        u = informed.u
+        a, b = c_best / 2, np.sqrt(c_best**2 - informed.c_min**2) / 2
+        along, across = rel @ u, rel @ np.array([-u[1], u[0]])
+        slack = informed.slack
+        assert np.all((along / (a + slack)) ** 2 + (across / (b + slack)) ** 2 <= 1.0 + 1e-9)
+    draws.clear()
+    _plan_boxes(0, map_seed=8, informed_rounds=1, geodesic_levels=False, shrink_informed=False)
+    assert len({c for c, _, _ in draws}) == 1
+
+
+def test_the_informed_set_grows_from_the_shortest_corridor(monkeypatch):
+    """geodesic_levels: a round's first draws come from where the geodesic bound is within
+    LEVEL_START of its shortest path, then the level rises toward c_best; every draw lies
+    where the bound admits a path no longer than its level."""
+    import drake_nav.algorithms.rrt_star as rrt
+
+    draws = _record_informed(monkeypatch)
+    r = _plan_boxes(1, informed_rounds=1, shrink_informed=False)
+    geo = draws[0][2].geo
+    levels = np.array([c for c, _, _ in draws])
+    assert levels[0] == pytest.approx(rrt.LEVEL_START * geo.shortest, rel=0.011)
+    assert np.all(np.diff(levels) >= 0) and levels[-1] > levels[0] + 0.5 * (r.c_best - levels[0])
+    for level, pts, _ in draws:
+        assert np.all(geo.bound(pts) <= level)

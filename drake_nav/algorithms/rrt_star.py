@@ -1,36 +1,36 @@
 """The paper's path generator (Algorithm 1): informed RRT* with clearance and turn checks,
-then a parametric spline. Pure numpy/scipy.
+then a parametric spline. Pure numpy/scipy; the tree itself is :mod:`rrt_tree`.
 
-Steps (one function each):
+Steps (one function each; docs/planner.md maps them to Algorithm 1's lines):
 
 1. :class:`ClearanceMap` — distance (m) from any point to the nearest occupied cell, from an
-   occupancy grid (``scipy.ndimage.distance_transform_edt``); conservative by one cell.
+   occupancy grid (``scipy.ndimage.distance_transform_edt``) or known geometry; a lower bound
+   on the true clearance.
 2. :func:`reachable` — a flood fill of the cells with enough clearance: a goal walled off is
    ``no_path`` at once, never a long search.
-3. :func:`rrt_star` — RRT* over a sampler with the paper's extra checks: a new node A joins
-   parent B only if segment AB keeps clearance > dis_th and the turn
-   ``|wrap(angle(AB) - angle(BC))| < angle_th`` (C the parent of B; at the root, the robot's
-   yaw); the same checks hold when rewiring, for the rewired node's children too. The node
-   budget is a count, never seconds, so a seed fixes the tree.
-4. :func:`sample_ellipse` — uniform samples *inside* the informed ellipse with foci start and
-   goal (the paper writes ``x0^2 + y0^2 = 1``, the boundary; the disc is sampled with
-   ``r = sqrt(U)``), transformed by Algorithm 1's matrix.
-5. :func:`plan_path` — the first, low-density pass over a box around start and goal gives
-   ``c_best`` (widened and densified if it finds nothing); then the informed pass with
-   ``pi a b * density`` nodes; the goal is connected with the same checks.
-6. :func:`smooth_path` — a parametric smoothing spline (``scipy.interpolate.splprep``) that
-   keeps the clearance and a curvature <= kappa_max, falling back to less smoothing; resampled
-   at fixed spacing with heading, curvature and arc length.
+3. :func:`_first_pass` — RRT* (:func:`rrt_tree.grow`) at the low density over a box around
+   start and goal, widened and densified, the same tree growing on, until it joins the goal:
+   its path, shortcut under the same checks, gives ``c_best``.
+4. :func:`sample_ellipse`, :class:`_InformedSet` — uniform samples *inside* the informed
+   ellipse with foci start and goal (the paper writes ``x0^2 + y0^2 = 1``, the boundary; the
+   disc is sampled with ``r = sqrt(U)``), transformed by Algorithm 1's matrix.
+5. :func:`_informed_pass` — a tree of ``pi a b * density`` nodes sampled in that set; the goal
+   joined with the same checks, the path tracked back from it.
+6. :func:`_smooth_routes` — the paths shortcut, then :func:`smooth_path` (a
+   ``scipy.interpolate.splprep`` spline that keeps the clearance and a curvature <=
+   kappa_max) or :func:`fillet_path`; resampled at fixed spacing with heading, curvature and
+   arc length. :func:`plan_path` runs them; every path it returns comes from a tree
+   (``PlanResult.source``).
 
-Beyond the paper (each a PlannerParams switch; all off is Algorithm 1 as written):
-
-- ``grid_route`` — :func:`grid_routes`: shortest 16-neighbour grid paths (Dijkstra,
-  ``scipy.sparse.csgraph``) at a few clearances, straightened under the tree's own checks; one
-  that passes is a first path (c_best) and a candidate, so narrow passages the sparse first
-  pass misses still bound the ellipse, and the first pass need not widen.
-- ``geodesic_informed`` — :class:`GeodesicBound`: the informed set cut from the ellipse
-  ``|x - s| + |x - g| <= c_best`` to ``g(x) + h(x) <= c_best`` with g, h lower bounds of the
-  geodesic distances around obstacles: samples only where a shorter path could pass.
+Beyond the paper (each a PlannerParams switch; ``PlannerParams.as_paper()`` is Algorithm 1 as
+written): ``informed_rounds`` — several informed passes, each its own tree in the informed set
+of the best path so far; ``geodesic_informed`` — :class:`GeodesicBound`: the informed set cut
+from the ellipse ``|x - s| + |x - g| <= c_best`` to ``g(x) + h(x) <= c_best`` with g, h lower
+bounds of the geodesic distances around obstacles; ``geodesic_levels`` — that set grown over
+each pass from the bound's shortest corridor; ``shrink_informed`` — c_best following the
+tree's path; ``sample_budget`` — samples per plan; ``grid_route`` (for comparison only) —
+:func:`grid_routes`: shortest 16-neighbour grid paths (Dijkstra, ``scipy.sparse.csgraph``) as
+candidates; :func:`grid_plan` returns them alone (the benchmark's reference).
 """
 
 import dataclasses as dc
@@ -44,13 +44,26 @@ from scipy import interpolate, ndimage, sparse
 from scipy.sparse import csgraph
 
 from drake_nav.algorithms.kinematics import wrap_angle
+from drake_nav.algorithms.rrt_tree import (
+    STALL_ATTEMPTS,
+    STEER_TURN,
+    ScalarClearance,
+    Tree,
+    connect_goal,
+    grow,
+)
+from drake_nav.messages import PATH_SOURCES
 
 __all__ = [
+    "SOURCES",
+    "STALL_ATTEMPTS",
+    "STEER_TURN",
     "ClearanceMap",
     "GeodesicBound",
     "PlanResult",
     "Tree",
     "fillet_path",
+    "grid_plan",
     "grid_routes",
     "length_bound",
     "plan_path",
@@ -316,9 +329,15 @@ class _GeoGrid:
         order = np.argsort(rows, kind="stable")
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=hh * ww))])
         return cls(
-            float(res), (hh, ww), np.asarray(cmap.origin, float),
-            cols[order], indptr, cat(length)[order], cat(edge_clear)[order], flat,
-        )  # fmt: skip
+            float(res),
+            (hh, ww),
+            np.asarray(cmap.origin, float),
+            cols[order],
+            indptr,
+            cat(length)[order],
+            cat(edge_clear)[order],
+            flat,
+        )
 
     def graph(self, threshold: float, room: float = 0.0) -> sparse.csr_matrix:
         """The edges whose cells clear threshold (m); with room > 0, an edge with less than
@@ -464,69 +483,6 @@ def sample_ellipse(
     return disc @ (R @ L).T + (start + goal) / 2.0
 
 
-@dc.dataclass
-class Tree:
-    """An RRT* tree: node positions, parents, costs (path length) and incoming headings."""
-
-    nodes: np.ndarray  # (N, 2)
-    parent: np.ndarray  # (N,) int, -1 for the root
-    cost: np.ndarray  # (N,) m
-    heading: np.ndarray  # (N,) rad, angle of the edge parent -> node (root: robot yaw)
-    n: int = 1
-    clear: np.ndarray | None = None  # (N,) m, each node's clearance (cached for edge checks)
-    kids: list | None = None  # children of each node (kept in step with parent)
-
-    @classmethod
-    def rooted(cls, start: np.ndarray, yaw: float, capacity: int, clearance: float = 0.0):
-        nodes = np.zeros((capacity + 3, 2))
-        nodes[0] = start
-        parent = np.full(capacity + 3, -1, np.int64)
-        cost = np.zeros(capacity + 3)
-        heading = np.zeros(capacity + 3)
-        heading[0] = yaw
-        clear = np.zeros(capacity + 3)
-        clear[0] = clearance
-        return cls(nodes, parent, cost, heading, 1, clear, [[] for _ in range(capacity + 3)])
-
-    def path_to(self, k: int) -> np.ndarray:
-        out = []
-        while k >= 0:
-            out.append(self.nodes[k])
-            k = int(self.parent[k])
-        return np.array(out[::-1])
-
-    def children(self, k: int) -> np.ndarray:
-        return np.array(self.kids[k], np.int64)
-
-    def add(self, point, parent: int, cost: float, heading: float, clearance: float) -> int:
-        """Append a node; returns its index."""
-        k = self.n
-        self.nodes[k], self.parent[k] = point, parent
-        self.cost[k], self.heading[k], self.clear[k] = cost, heading, clearance
-        self.kids[parent].append(k)
-        self.n += 1
-        return k
-
-    def reparent(self, x: int, parent: int, heading: float) -> None:
-        self.kids[int(self.parent[x])].remove(x)
-        self.kids[parent].append(x)
-        self.parent[x], self.heading[x] = parent, heading
-
-
-def _turn_ok(heading_in: np.ndarray, heading_out: np.ndarray, angle_th: float) -> np.ndarray:
-    return np.abs(wrap_angle(np.asarray(heading_out) - np.asarray(heading_in))) < angle_th
-
-
-def _edges_ok(tree: Tree, parents: np.ndarray, ang: np.ndarray, angle_th, free_root) -> np.ndarray:
-    """Turn check of edges parents -> new points at angles ang (out of a free root: any)."""
-    ok = _turn_ok(tree.heading[parents], ang, angle_th)
-    return ok | (parents == 0) if free_root else ok
-
-
-#: Samples in a row that add no node before a tree's growth ends (at least; see rrt_star).
-STALL_ATTEMPTS = 2000
-
-
 def rrt_star(
     start_pose: np.ndarray,
     goal: np.ndarray,
@@ -541,7 +497,7 @@ def rrt_star(
     max_attempts: int | None = None,
     free_root: bool = False,
 ) -> tuple[Tree, int]:
-    """Grow an RRT* tree of ``budget`` nodes from the start pose; connect the goal.
+    """Grow an RRT* tree of ``budget`` nodes from the start pose, then connect the goal.
 
     Args:
         start_pose: [x, y, yaw] of the robot.
@@ -549,170 +505,51 @@ def rrt_star(
         cmap: the clearance map.
         sampler: callable(n) -> (n, 2) samples (drawn in batches).
         budget: number of nodes to add (the paper's area x density).
-        max_edge: m, the largest edge (new nodes are moved within it of their nearest node;
-            parents and rewiring use the nodes within it).
+        max_edge: m, the largest edge.
         dis_th: m, clearance every edge keeps (robot radius + margin).
         angle_th: rad, the largest turn between consecutive edges.
         end_threshold: (start, goal) clearance thresholds for the edges that touch them (a
             robot parked near a wall may leave it), default dis_th.
-        max_attempts: cap on samples drawn (default 20 x budget): never a hang. The growth
-            also ends after max(2 x budget, STALL_ATTEMPTS) samples in a row that added no
-            node (a tree that cannot grow, e.g. a root facing a wall within the turn limit,
-            stays as it is: a failed attempt changes nothing, so more only cost time).
-        free_root: edges out of the root may leave in any direction (the robot, at rest,
-            turns in place first); every other turn keeps angle_th.
+        max_attempts: cap on samples drawn (default 20 x budget); see :func:`grow`.
+        free_root: edges out of the root may leave in any direction.
 
     Returns:
         the tree and the index of the goal node (-1 if the goal could not be connected).
     """
+    ends = end_threshold or (dis_th, dis_th)
+    look = ScalarClearance(cmap)
     start = np.asarray(start_pose[:2], float)
-    goal = np.asarray(goal, float)
-    th_start, th_goal = end_threshold or (dis_th, dis_th)
-    tree = Tree.rooted(start, float(start_pose[2]), budget, cmap.clearance_at(*start))
-    attempts = 0
-    max_attempts = max_attempts or 20 * budget
-    grew_at = 0  # attempts when the last node was added
-    batch = np.zeros((0, 2))
-    stall = max(2 * budget, STALL_ATTEMPTS)
-    while tree.n - 1 < budget and attempts < max_attempts and attempts - grew_at < stall:
-        if len(batch) == 0:
-            batch = sampler(min(256, max_attempts - attempts))
-            if len(batch) == 0:
-                break  # the sampler has nothing left to give
-        x_rand, batch = batch[0], batch[1:]
-        attempts += 1
-        nodes = tree.nodes[: tree.n]
-        diff = nodes - x_rand
-        d2 = np.einsum("ij,ij->i", diff, diff)
-        nearest = int(np.argmin(d2))
-        dn = float(np.sqrt(d2[nearest]))
-        if dn < 1e-9:
-            continue
-        # Steer: within max_edge of the nearest node, and (beyond the paper, which moves A only
-        # in distance) turned to within the turn limit of that node's heading, so that a tree
-        # whose frontier points away from a sample still grows toward it.
-        if dn <= max_edge and x_rand[0] == goal[0] and x_rand[1] == goal[1]:
-            # A goal sample within reach: the goal itself is the new node (any near node that
-            # passes the checks may be its parent). Steering it by the turn limit instead
-            # would spiral nodes in around the goal, each pointing elsewhere, and never land.
-            a = goal
-        else:
-            direction = float(
-                np.arctan2(x_rand[1] - nodes[nearest, 1], x_rand[0] - nodes[nearest, 0])
-            )
-            turn = float(wrap_angle(direction - tree.heading[nearest]))
-            limit = STEER_TURN * angle_th
-            if abs(turn) > limit and not (free_root and nearest == 0):
-                direction = float(tree.heading[nearest]) + np.sign(turn) * limit
-            step = min(dn, max_edge)
-            a = nodes[nearest] + step * np.array([np.cos(direction), np.sin(direction)])
-        c_a = cmap.clearance_at(a[0], a[1])
-        if c_a <= min(dis_th, th_start, th_goal):
-            continue  # the new node itself is too close to an obstacle
-        diff = nodes - a
-        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        near = np.flatnonzero(dist <= max_edge + 1e-9)
-        if len(near) == 0:
-            continue
-        vec = a - nodes[near]
-        ang = np.arctan2(vec[:, 1], vec[:, 0])
-        ok = _edges_ok(tree, near, ang, angle_th, free_root)
-        if not ok.any():
-            continue
-        cand = near[ok]
-        thr = np.where(cand == 0, th_start, dis_th)
-        # Clearance is 1-Lipschitz: ends clearing the threshold by half the length suffice.
-        free = np.minimum(tree.clear[cand], c_a) - 0.5 * dist[cand] > thr
-        if not free.all():
-            todo = np.flatnonzero(~free)
-            free[todo] = cmap.segments_free(
-                nodes[cand[todo]], np.repeat(a[None], len(todo), 0), thr[todo]
-            )
-        if not free.any():
-            continue
-        cand, cand_ang = cand[free], ang[ok][free]
-        total = tree.cost[cand] + dist[cand]
-        j = int(np.argmin(total))
-        k = tree.add(a, int(cand[j]), float(total[j]), float(cand_ang[j]), c_a)
-        grew_at = attempts
-        _rewire(tree, k, near, dist, cmap, dis_th, angle_th)
-    # Connect the goal with the same checks.
-    nodes = tree.nodes[: tree.n]
-    dist = np.linalg.norm(nodes - goal, axis=1)
-    near = np.flatnonzero(dist <= max_edge + 1e-9)
-    goal_index = -1
-    # A goal-biased sample may already have put a node on the goal (its edge passed every
-    # check): that node is a way to the goal too.
-    on_goal = near[dist[near] <= 1e-9]
-    reached = int(on_goal[np.argmin(tree.cost[on_goal])]) if len(on_goal) else -1
-    near = near[dist[near] > 1e-9]
-    cand = near[:0]
-    if len(near):
-        vec = goal - nodes[near]
-        ang = np.arctan2(vec[:, 1], vec[:, 0])
-        ok = _edges_ok(tree, near, ang, angle_th, free_root)
-        cand, cand_ang = near[ok], ang[ok]
-        if len(cand):
-            free = cmap.segments_free(nodes[cand], np.repeat(goal[None], len(cand), 0), th_goal)
-            cand, cand_ang = cand[free], cand_ang[free]
-    if len(cand):
-        total = tree.cost[cand] + dist[cand]
-        j = int(np.argmin(total))
-        if reached < 0 or total[j] < tree.cost[reached] - 1e-9:
-            goal_index = tree.add(
-                goal, int(cand[j]), float(total[j]), float(cand_ang[j]), cmap.clearance_at(*goal)
-            )
-    if goal_index < 0:
-        goal_index = reached
-    return tree, goal_index
+    tree = Tree(start, float(start_pose[2]), look.at(*start), max_edge, budget + 2)
+    checks = dict(max_edge=max_edge, angle_th=angle_th, free_root=free_root)
+    grow(
+        tree,
+        look,
+        sampler,
+        budget,
+        goal,
+        dis_th=dis_th,
+        end_threshold=ends,
+        max_attempts=max_attempts,
+        **checks,
+    )
+    return tree, connect_goal(tree, look, goal, th_goal=ends[1], **checks)
 
 
-def _rewire(tree: Tree, k: int, near: np.ndarray, dist: np.ndarray, cmap, dis_th, angle_th):
-    """Make new node k the parent of near nodes it shortens, keeping every check."""
-    a = tree.nodes[k]
-    cand = near[(near != tree.parent[k]) & (near != 0)]
-    if len(cand) == 0:
-        return
-    new_cost = tree.cost[k] + dist[cand]
-    better = new_cost < tree.cost[cand] - 1e-9
-    cand, new_cost = cand[better], new_cost[better]
-    if len(cand) == 0:
-        return
-    v = tree.nodes[cand] - a
-    ang = np.arctan2(v[:, 1], v[:, 0])
-    ok = _turn_ok(tree.heading[k], ang, angle_th)
-    cand, new_cost, ang = cand[ok], new_cost[ok], ang[ok]
-    if len(cand) == 0:
-        return
-    free = np.minimum(tree.clear[cand], tree.clear[k]) - 0.5 * dist[cand] > dis_th
-    if not free.all():
-        todo = np.flatnonzero(~free)
-        free[todo] = cmap.segments_free(
-            np.repeat(a[None], len(todo), 0), tree.nodes[cand[todo]], dis_th
-        )
-    for x, cost_x, ang_x in zip(cand[free], new_cost[free], ang[free], strict=True):
-        x = int(x)
-        kids = tree.kids[x]
-        if kids and not np.all(_turn_ok(ang_x, tree.heading[kids], angle_th)):
-            continue
-        delta = tree.cost[x] - cost_x
-        tree.reparent(x, k, float(ang_x))
-        # Lower the cost of x and all its descendants.
-        stack = [x]
-        while stack:
-            y = stack.pop()
-            tree.cost[y] -= delta
-            stack.extend(tree.kids[y])
+#: The kinds of path a plan returns (PlanResult.source; messages.PATH_SOURCES): the tree's
+#: path after the first, low-density pass or after an informed pass (Algorithm 1), or a grid
+#: route (``planner.grid_route``, beyond the paper, off by default).
+SOURCES = PATH_SOURCES
 
 
 @dc.dataclass(frozen=True)
 class _Route:
     """A route found by a pass or on the grid: where it came from and its shortcut."""
 
-    source: np.ndarray  # (K, 2) the tree's path or the grid route's cell chain
+    chain: np.ndarray  # (K, 2) the tree's path or the grid route's cell chain
     short: np.ndarray  # (J, 2) its shortcut under the tree's checks at threshold
     threshold: float  # m, dis_th, or more for a grid route that keeps more
     raw: np.ndarray  # (L, 2) the path reported as raw (a tree's path; a grid route's shortcut)
+    source: str  # one of SOURCES
 
     @property
     def length(self) -> float:
@@ -725,13 +562,15 @@ class PlanResult:
 
     status: str  # ok, no_path, start_in_obstacle, goal_in_obstacle
     reason: str
-    raw: np.ndarray  # (K, 2) the tree's path (empty unless ok)
+    raw: np.ndarray  # (K, 2) the path the smoothed one was made from (empty unless ok)
     smooth: dict | None  # x, y, theta, curvature, s arrays (None unless ok)
-    trees: list  # the trees of every pass, for plots
-    c_best: float  # m, cost of the first pass's path (inf if none)
-    ellipse: tuple | None  # (centre, a, b, angle) of the informed ellipse
-    nodes_used: int  # nodes added over all passes
+    trees: list  # the first pass's tree, then each informed round's (for plots)
+    c_best: float  # m, the first path's length after its shortcut (inf if none)
+    ellipse: tuple | None  # (centre, a, b, angle) of the first round's informed ellipse
+    nodes_used: int  # nodes of every tree
     first_path_time: float | None = None  # s of wall time until the first pass found a path
+    source: str = ""  # where the smoothed path came from (SOURCES; "" unless ok)
+    samples: int = 0  # samples drawn over every pass
 
 
 def length_bound(
@@ -758,6 +597,76 @@ def _end_thresholds(th: float, c_start: float, c_goal: float) -> tuple[float, fl
     return min(th, c_start - 1e-3), min(th, c_goal - 1e-3)
 
 
+@dc.dataclass
+class _Problem:
+    """One plan's fixed inputs and the checks every edge keeps."""
+
+    start: np.ndarray  # (2,) m
+    goal: np.ndarray  # (2,) m
+    start_pose: np.ndarray  # (3,) [x, y, yaw]
+    yaw: float | None  # rad, the first edge's reference heading (None: free, turn in place)
+    cmap: ClearanceMap
+    look: ScalarClearance
+    params: object  # PlannerParams
+    dis_th: float  # m
+    angle_th: float  # rad
+    c_start: float  # m, clearance at the start
+    c_goal: float  # m, clearance at the goal
+    lo: np.ndarray  # (2,) m, sampling bounds
+    hi: np.ndarray  # (2,) m
+    kappa_max: float  # 1/m
+    rng: np.random.Generator
+    free_root: bool
+
+    def ends_for(self, th: float) -> tuple[float, float]:
+        return _end_thresholds(th, self.c_start, self.c_goal)
+
+    @functools.cached_property
+    def bound(self) -> "GeodesicBound":
+        """The geodesic bound at the smallest of the plan's clearance thresholds."""
+        return GeodesicBound.build(self.cmap, self.start, self.goal, min(self.ends))
+
+    @property
+    def ends(self) -> tuple[float, float]:
+        return self.ends_for(self.dis_th)
+
+    def checks(self) -> dict:
+        return dict(
+            max_edge=self.params.max_edge, angle_th=self.angle_th, free_root=self.free_root
+        )
+
+    def grow(self, tree: Tree, sampler, nodes: int, max_attempts: int | None = None) -> int:
+        return grow(
+            tree,
+            self.look,
+            sampler,
+            nodes,
+            self.goal,
+            max_attempts=max_attempts,
+            dis_th=self.dis_th,
+            end_threshold=self.ends,
+            steer_turn=self.params.steer_turn,
+            reachable_nearest=self.params.reachable_nearest,
+            **self.checks(),
+        )
+
+    def connect(self, tree: Tree) -> int:
+        return connect_goal(tree, self.look, self.goal, th_goal=self.ends[1], **self.checks())
+
+    def shortcut(self, path: np.ndarray, th: float | None = None, strict: bool = False):
+        th = self.dis_th if th is None else th
+        return shortcut_path(
+            path, self.yaw, self.cmap, th, self.angle_th, self.ends_for(th), strict=strict
+        )
+
+    def tree(self) -> Tree:
+        """A tree rooted at the robot's pose."""
+        return Tree(self.start, float(self.start_pose[2]), self.c_start, self.params.max_edge)
+
+    def route(self, tree_path: np.ndarray, source: str) -> _Route:
+        return _Route(tree_path, self.shortcut(tree_path), self.dis_th, tree_path, source)
+
+
 def plan_path(
     start_pose: np.ndarray,
     goal: np.ndarray,
@@ -770,7 +679,8 @@ def plan_path(
     bounds: np.ndarray | None = None,
     turn_in_place: bool = False,
 ) -> PlanResult:
-    """Algorithm 1: a low-density RRT* for c_best, the informed pass, the spline.
+    """Algorithm 1: a low-density RRT* gives c_best, the informed pass grows the same tree
+    inside the ellipse, the path is tracked back from the goal and smoothed.
 
     Args:
         start_pose: [x, y, yaw].
@@ -785,15 +695,123 @@ def plan_path(
             at rest facing an obstacle: a differential drive turns in place first); the turn
             limit holds everywhere else.
     """
+    problem = _problem(
+        start_pose, goal, cmap, params, robot_radius, kappa_max, rng, bounds, turn_in_place
+    )
+    if isinstance(problem, PlanResult):
+        return problem
+    clock = time.perf_counter()
+    tree = problem.tree()
+    grid = _grid_candidates(problem) if params.grid_route else []
+    samples = _first_pass(problem, tree, stop_early=bool(grid))
+    if tree.goal < 0 and not grid:
+        return _no_path(
+            tree,
+            samples,
+            "the low-density pass found no path after widening"
+            if samples < params.sample_budget
+            else f"the low-density pass found no path within sample_budget ({samples} samples)",
+        )
+    first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
+    # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
+    # checks, or a grid route's): a valid bound; the tighter it is, the smaller the ellipse.
+    routes = list(grid)
+    if tree.goal >= 0:
+        routes.insert(0, problem.route(tree.path_to(tree.goal), "rrt_first"))
+    c_best = min(r.length for r in routes)
+    trees, ellipse = [tree], None
+    for _ in range(params.informed_rounds):
+        # Each round a tree of its own from the root, in the informed set of the best path so
+        # far (a tree grown on from another pass keeps that pass's branches, which its
+        # rewiring under the turn limit cannot straighten); the rounds stop where the plan's
+        # samples reach sample_budget.
+        left = params.sample_budget - samples
+        if left <= 0:
+            break
+        tree = problem.tree()
+        e, drawn = _informed_pass(problem, tree, min(r.length for r in routes), left)
+        ellipse = ellipse or e
+        samples += drawn
+        trees.append(tree)
+        if problem.connect(tree) >= 0:
+            routes.append(problem.route(tree.path_to(tree.goal), "rrt_informed"))
+    routes.sort(key=lambda r: r.length)  # stable: on a tie, the earlier pass's
+    smooth, route = _smooth_routes(problem, routes)
+    stats = dict(
+        trees=trees,
+        c_best=c_best,
+        ellipse=ellipse,
+        nodes_used=sum(t.n for t in trees),
+        first_path_time=first_time,
+        samples=samples,
+    )
+    if smooth is None:
+        return PlanResult(
+            "no_path",
+            "no spline kept the clearance and curvature bounds",
+            route.raw,
+            None,
+            **stats,
+        )
+    return PlanResult("ok", "", route.raw, smooth, source=route.source, **stats)
+
+
+def grid_plan(
+    start_pose: np.ndarray,
+    goal: np.ndarray,
+    cmap: ClearanceMap,
+    params,
+    *,
+    robot_radius: float,
+    kappa_max: float,
+    bounds: np.ndarray | None = None,
+) -> PlanResult:
+    """The shortest grid routes alone (no tree): Dijkstra's routes for each of ROUTES,
+    shortcut and smoothed exactly as the tree's paths are (source ``grid``). A reference for
+    the planner's lengths (the benchmark's lower-bound reference), not a planner of the
+    paper's."""
+    problem = _problem(
+        start_pose, goal, cmap, params, robot_radius, kappa_max, None, bounds, False
+    )
+    if isinstance(problem, PlanResult):
+        return problem
+    routes = sorted(_grid_candidates(problem), key=lambda r: r.length)
+    if not routes:
+        return PlanResult(
+            "no_path",
+            "no grid route keeps the checks",
+            np.zeros((0, 2)),
+            None,
+            [],
+            np.inf,
+            None,
+            0,
+        )
+    smooth, route = _smooth_routes(problem, routes)
+    if smooth is None:
+        return PlanResult(
+            "no_path",
+            "no spline kept the clearance and curvature bounds",
+            route.raw,
+            None,
+            [],
+            routes[0].length,
+            None,
+            0,
+        )
+    return PlanResult("ok", "", route.raw, smooth, [], routes[0].length, None, 0, source="grid")
+
+
+def _problem(start_pose, goal, cmap, params, robot_radius, kappa_max, rng, bounds, turned):
+    """The plan's inputs checked (a start or goal inside an obstacle, a goal walled off: a
+    PlanResult at once, never a search) and its fixed quantities."""
     start = np.asarray(start_pose[:2], float)
     goal = np.asarray(goal, float)
     dis_th = robot_radius + params.clearance_margin
-    angle_th = np.deg2rad(params.angle_th_deg)
     h, w = cmap.distance.shape
     if bounds is None:
         far = cmap.origin + np.array([w, h]) * cmap.resolution
         bounds = np.array([*cmap.origin, *far])
-    lo, hi = np.asarray(bounds[:2], float), np.asarray(bounds[2:], float)
     c_start = float(cmap.clearance(start)[0])
     c_goal = float(cmap.clearance(goal)[0])
     empty = PlanResult("", "", np.zeros((0, 2)), None, [], np.inf, None, 0)
@@ -809,152 +827,212 @@ def plan_path(
             status="goal_in_obstacle",
             reason=f"goal clearance {c_goal:.2f} m < robot radius {robot_radius} m",
         )
-
-    def ends_for(th: float) -> tuple[float, float]:
-        return _end_thresholds(th, c_start, c_goal)
-
-    ends = ends_for(dis_th)
-    if not reachable(cmap, start, goal, min(ends)):
+    if not reachable(cmap, start, goal, min(_end_thresholds(dis_th, c_start, c_goal))):
         return dc.replace(
             empty, status="no_path", reason="the goal is not connected to the start in free space"
         )
-    common = dict(
-        max_edge=params.max_edge,
+    return _Problem(
+        start=start,
+        goal=goal,
+        start_pose=np.asarray(start_pose, float),
+        yaw=None if turned else float(start_pose[2]),
+        cmap=cmap,
+        look=ScalarClearance(cmap),
+        params=params,
         dis_th=dis_th,
-        angle_th=angle_th,
-        end_threshold=ends,
-        free_root=turn_in_place,
+        angle_th=float(np.deg2rad(params.angle_th_deg)),
+        c_start=c_start,
+        c_goal=c_goal,
+        lo=np.asarray(bounds[:2], float),
+        hi=np.asarray(bounds[2:], float),
+        kappa_max=kappa_max,
+        rng=rng,
+        free_root=turned,
     )
-    clock = time.perf_counter()
-    trees, used = [], 0
-    yaw = None if turn_in_place else float(start_pose[2])
-    # Beyond the paper: the shortest grid routes (Dijkstra) for each of ROUTES, from one that
-    # keeps dis_th to ones that keep more and avoid grazing obstacles (a route through a tight
-    # gap may leave a spline no room), each straightened under the tree's checks (strict:
-    # dropped where a step fails them). One that passes is a path obtained like the first
-    # pass's: a bound c_best, a candidate route, and the first pass need not widen to find one.
-    grid_paths = []
-    if params.grid_route:
-        variants = [(dis_th + keep, inflation) for keep, inflation in ROUTES]
-        for (keep, _), cells in zip(ROUTES, grid_routes(cmap, start, goal, variants), strict=True):
-            if cells is None:
-                continue
-            th = dis_th + keep
-            path = shortcut_path(cells, yaw, cmap, th, angle_th, ends_for(th), strict=True)
-            if path is not None and not any(np.array_equal(path, r.short) for r in grid_paths):
-                # Its reported raw path is the checked shortcut: the cell chain need not keep
-                # the turn limit.
-                grid_paths.append(_Route(cells, path, th, path))
-    # Pass 1: low density over a box around start and goal, widened and densified if needed.
-    margin, density = max(1.5, 2 * params.max_edge), params.first_density
-    best = None
+
+
+def _no_path(tree: Tree, samples: int, reason: str) -> PlanResult:
+    return PlanResult(
+        "no_path", reason, np.zeros((0, 2)), None, [tree], np.inf, None, tree.n, samples=samples
+    )
+
+
+def _grid_candidates(problem: _Problem) -> list:
+    """Beyond the paper (``planner.grid_route``, off by default): the shortest grid routes
+    (Dijkstra) for each of ROUTES, from one that keeps dis_th to ones that keep more and avoid
+    grazing obstacles, each straightened under the tree's checks (strict: dropped where a
+    step fails them). One that passes is a path obtained like the first pass's: a bound
+    c_best, a candidate route, and the first pass need not widen to find one."""
+    dis_th = problem.dis_th
+    variants = [(dis_th + keep, inflation) for keep, inflation in ROUTES]
+    cells_of = grid_routes(problem.cmap, problem.start, problem.goal, variants)
+    out = []
+    for (keep, _), cells in zip(ROUTES, cells_of, strict=True):
+        if cells is None:
+            continue
+        th = dis_th + keep
+        path = problem.shortcut(cells, th, strict=True)
+        if path is not None and not any(np.array_equal(path, r.short) for r in out):
+            # Its reported raw path is the checked shortcut: the cell chain need not keep
+            # the turn limit.
+            out.append(_Route(cells, path, th, path, "grid"))
+    return out
+
+
+def _first_pass(problem: _Problem, tree: Tree, stop_early: bool) -> int:
+    """Algorithm 1, line 2: RRT* at the low density (``first_density``) over a box around
+    start and goal, 10% of the samples at the goal (``goal_bias``). Where it finds no path
+    the box is widened and the density doubled (up to FIRST_PASS_TRIES), the same tree
+    growing on to the new budget (area x density, counted over the whole tree), until the
+    plan's ``sample_budget`` is spent, or at once where a try left the root alone (every box
+    holds the root's reach: no wider one lets it out). Returns the samples drawn; the goal
+    node is ``tree.goal``."""
+    p, rng = problem.params, problem.rng
+    start, goal = problem.start, problem.goal
+    margin, density = max(1.5, 2 * p.max_edge), p.first_density
+    samples = 0
     for _ in range(FIRST_PASS_TRIES):
-        box_lo = np.maximum(np.minimum(start, goal) - margin, lo)
-        box_hi = np.minimum(np.maximum(start, goal) + margin, hi)
+        box_lo = np.maximum(np.minimum(start, goal) - margin, problem.lo)
+        box_hi = np.minimum(np.maximum(start, goal) + margin, problem.hi)
         area = float(np.prod(box_hi - box_lo))
-        budget = int(min(params.max_nodes, max(20, np.ceil(area * density))))
+        budget = int(min(p.max_nodes, max(20, np.ceil(area * density))))
 
         def box_sampler(n, a=box_lo, b=box_hi):
             pts = rng.uniform(a, b, (n, 2))
-            pts[rng.uniform(size=n) < params.goal_bias] = goal  # the first pass only
+            pts[rng.uniform(size=n) < p.goal_bias] = goal
             return pts
 
-        tree, g = rrt_star(start_pose, goal, cmap, box_sampler, budget, **common)
-        trees.append(tree)
-        used += tree.n
-        if g >= 0:
-            best = (tree, g)
-            break
-        if grid_paths:
-            break  # a grid route is a path already: no need to widen
+        left = p.sample_budget - samples
+        add = max(budget - (tree.n - 1), 0)
+        samples += problem.grow(tree, box_sampler, add, min(20 * max(add, 1), left))
+        if problem.connect(tree) >= 0 or stop_early or samples >= p.sample_budget:
+            break  # a path (or a grid route: no need to widen), or the budget spent
+        if tree.n == 1:
+            break  # not one node from the root: boxed in within the turn limit, in any box
         margin, density = 2 * margin, 2 * density
-    if best is None and not grid_paths:
-        return dc.replace(
-            empty,
-            status="no_path",
-            trees=trees,
-            nodes_used=used,
-            reason="the low-density pass found no path after widening",
-        )
-    first_time = time.perf_counter() - clock  # reporting only; the budget is node counts
-    # c_best: the shortest path obtained so far (the first pass's, shortcut under the same
-    # checks, or a grid route's): a valid bound; the tighter it is, the smaller the ellipse.
-    known = list(grid_paths)
-    if best is not None:
-        first_raw = best[0].path_to(best[1])
-        first_short = shortcut_path(first_raw, yaw, cmap, dis_th, angle_th, ends)
-        known.insert(0, _Route(first_raw, first_short, dis_th, first_raw))
-    known.sort(key=lambda r: r.length)  # stable: on a tie, the first pass's
-    c_best = known[0].length
-    c_min = float(np.linalg.norm(goal - start))
-    # Pass 2: informed, inside the ellipse (foci start and goal) and the map's bounds; the
-    # budget is the density times that area (the ellipse's, times the share inside the bounds).
-    a = c_best / 2.0
-    b = np.sqrt(max(c_best**2 - c_min**2, 0.0)) / 2.0
-    centre = (start + goal) / 2.0
-    u = (goal - start) / c_min if c_min > 1e-12 else np.array([1.0, 0.0])
+    return samples
 
-    def usable(pts, slack=0.0):
-        """Inside the bounds and the ellipse grown by slack (m)."""
-        rel = pts - centre
-        along, across = rel @ u, rel @ np.array([-u[1], u[0]])
-        in_ellipse = (along / (a + slack)) ** 2 + (across / (b + slack)) ** 2 <= 1.0
-        return np.all((pts >= lo) & (pts <= hi), axis=1) & in_ellipse
 
-    geo = GeodesicBound.build(cmap, start, goal, min(ends)) if params.geodesic_informed else None
-    cells = int(np.count_nonzero(geo.via <= c_best)) if geo is not None else 0
-    if cells:
-        # Beyond the paper: the informed set is also cut to where the geodesic bound admits a
-        # path shorter than c_best; the budget is the density times that set's area.
+class _InformedSet:
+    """Where the informed pass samples: the ellipse of Algorithm 1 (foci start and goal,
+    major axis c_best) within the sampling bounds, cut (``geodesic_informed``) to where the
+    geodesic bound admits a path shorter than c_best.
+
+    ``c_best`` may only shrink (``shrink``): the set follows it (Gammell et al.'s informed
+    RRT*, whose c_best is the best solution so far; the paper keeps the first pass's).
+    """
+
+    def __init__(self, problem: _Problem, c_best: float, geo: "GeodesicBound | None"):
+        self.problem, self.geo = problem, geo
+        start, goal = problem.start, problem.goal
+        self.c_min = float(np.linalg.norm(goal - start))
+        self.centre = (start + goal) / 2.0
+        d = goal - start
+        self.u = d / self.c_min if self.c_min > 1e-12 else np.array([1.0, 0.0])
+        self.set(c_best)
+
+    def set(self, c_best: float) -> None:
+        self.c_best = float(c_best)
+        self.a = self.c_best / 2.0
+        self.b = math.sqrt(max(self.c_best**2 - self.c_min**2, 0.0)) / 2.0
+        cells = int(np.count_nonzero(self.geo.via <= c_best)) if self.geo is not None else 0
+        self.cells = cells
         # Cells are squares: the ellipse is grown by one for them (where c_best ~ c_min it
         # is a sliver no cell lies inside).
-        slack = geo.resolution
-        cell_sampler = geo.sampler(rng, c_best)
-        probe = cell_sampler(2000)
-        area = cells * geo.resolution**2 * max(float(np.mean(usable(probe, slack))), 0.05)
-    else:
-        slack, cell_sampler = 1e-9, None
-        probe = sample_ellipse(rng, start, goal, c_best, 2000)
-        area = np.pi * a * b * max(float(np.mean(usable(probe, slack))), 0.05)
-    budget = int(min(params.max_nodes, max(20, np.ceil(area * params.density))))
+        self.slack = self.geo.resolution if cells else 1e-9
+        self._cells = self.geo.sampler(self.problem.rng, c_best) if cells else None
 
-    def informed(n):
+    def usable(self, pts: np.ndarray) -> np.ndarray:
+        """Inside the bounds and the ellipse grown by the slack."""
+        rel = pts - self.centre
+        along, across = rel @ self.u, rel @ np.array([-self.u[1], self.u[0]])
+        a, b = self.a + self.slack, self.b + self.slack
+        inside = (along / a) ** 2 + (across / b) ** 2 <= 1.0
+        return np.all((pts >= self.problem.lo) & (pts <= self.problem.hi), axis=1) & inside
+
+    def _draw(self, n: int) -> np.ndarray:
+        if self._cells is not None:
+            return self._cells(n)
+        p = self.problem
+        return sample_ellipse(p.rng, p.start, p.goal, self.c_best, n)
+
+    def area(self) -> float:
+        """m^2, the set's area (the share of the drawn points that are usable, at least 5%)."""
+        share = max(float(np.mean(self.usable(self._draw(2000)))), 0.05)
+        whole = self.cells * self.geo.resolution**2 if self.cells else np.pi * self.a * self.b
+        return whole * share
+
+    def __call__(self, n: int) -> np.ndarray:
         out = np.zeros((0, 2))
         for _ in range(1000):
-            if cell_sampler is None:
-                pts = sample_ellipse(rng, start, goal, c_best, 2 * n)
-            else:
-                pts = cell_sampler(2 * n)
-            out = np.vstack([out, pts[usable(pts, slack)]])
+            pts = self._draw(2 * n)
+            out = np.vstack([out, pts[self.usable(pts)]])
             if len(out) >= n:
                 break
         return out[:n]
 
-    tree2, g2 = rrt_star(start_pose, goal, cmap, informed, budget, **common)
-    trees.append(tree2)
-    used += tree2.n
+
+def _informed_pass(problem: _Problem, tree: Tree, c_best: float, max_samples: int):
+    """Algorithm 1, lines 4-9: the tree grows by area x ``density`` nodes (the area of the
+    informed set of c_best), sampled inside that set, drawing at most ``max_samples``.
+    Returns the ellipse (centre, a, b, angle) and the samples drawn.
+
+    Beyond the paper, the set follows the search (each a PlannerParams switch):
+    ``shrink_informed`` — c_best is the tree's own path to the goal once it is shorter (the
+    goal is joined after every batch of samples); ``geodesic_levels`` — the set grows over
+    the pass from the geodesic bound's shortest corridor (LEVEL_START x its length) to
+    c_best, so the tree is dense in the corridors of the shortest paths before it spreads to
+    the longer ones.
+    """
+    p = problem.params
+    start, goal = problem.start, problem.goal
+    geo = problem.bound if p.geodesic_informed else None
+    informed = _InformedSet(problem, c_best, geo)
+    budget = int(min(p.max_nodes, max(20, np.ceil(informed.area() * p.density))))
     angle = float(np.arctan2(goal[1] - start[1], goal[0] - start[0]))
-    ellipse = ((start + goal) / 2.0, a, b, angle)
+    ellipse = ((start + goal) / 2.0, informed.a, informed.b, angle)
+    root_n = tree.n
+    levels = p.geodesic_levels and geo is not None
+    lowest = min(LEVEL_START * geo.shortest, c_best) if levels else c_best
+    best = c_best
+
+    def sampler(n: int) -> np.ndarray:
+        nonlocal best
+        if p.shrink_informed and problem.connect(tree) >= 0:
+            best = min(best, tree.cst[tree.goal])
+        level = best
+        if levels:
+            grown = min((tree.n - root_n) / budget, 1.0)
+            level = min(best, lowest + (best - lowest) * grown)
+        if abs(level - informed.c_best) > SHRINK_STEP * informed.c_best:
+            informed.set(level)
+        return informed(n)
+
+    return ellipse, problem.grow(tree, sampler, budget, min(20 * budget, max_samples))
+
+
+def _smooth_routes(problem: _Problem, routes: list) -> tuple[dict | None, _Route]:
+    """The paper's spline interpolation (beyond it: of the shortcut route, with fillets as a
+    fallback), over the routes from the shortest: (smoothed path or None, its route)."""
+    cmap, yaw, angle_th, dis_th = problem.cmap, problem.yaw, problem.angle_th, problem.dis_th
+    ends, kappa_max, spacing = problem.ends, problem.kappa_max, problem.params.path_spacing
+
     # Shortcuts keep a little more than dis_th (SMOOTHING_ROOM): a greedy shortcut grazes the
     # obstacles at its threshold, and the spline or fillet needs room to round its corners.
     # Each route is compared after shortcutting (a tree path's zigzag says little about the
-    # route: the informed pass's raw path is often longer than the first pass's shortcut one
-    # through the same gaps, and shorter once shortcut): the shorter route first, the others
-    # where its corners leave a spline no room.
-    routes = list(known)
-    if g2 >= 0:
-        informed_raw = tree2.path_to(g2)
-        informed_short = shortcut_path(informed_raw, yaw, cmap, dis_th, angle_th, ends)
-        routes.insert(0, _Route(informed_raw, informed_short, dis_th, informed_raw))
-    routes.sort(key=lambda r: r.length)  # stable: on a tie, the informed pass's
-
+    # route): the shorter route first, the others where its corners leave a spline no room.
     def group(r: _Route):
-        """(roomy length, candidates (path reported as raw, path to smooth)): the route
-        shortcut with room, without, not at all."""
+        """(roomy length, candidates (route, path to smooth)): the route shortcut with room,
+        without, not at all."""
         roomy = shortcut_path(
-            r.source, yaw, cmap, r.threshold + SMOOTHING_ROOM, angle_th, ends_for(r.threshold)
+            r.chain,
+            yaw,
+            cmap,
+            r.threshold + SMOOTHING_ROOM,
+            angle_th,
+            problem.ends_for(r.threshold),
         )
-        return _length(roomy), [(r.raw, roomy), (r.raw, r.short), (r.raw, r.source)]
+        return _length(roomy), [(r, roomy), (r, r.short), (r, r.chain)]
 
     # The routes near the shortest are grouped now; a longer one only if every nearer one
     # fails to smooth (its shortcuts are most of the cost on a long grid chain).
@@ -972,45 +1050,24 @@ def plan_path(
     )
     groups.remove(roomiest)
     groups.insert(0, roomiest)
-    raw, smooth = groups[0][1][0][0], None
     for _, candidates in itertools.chain(groups, later):
         # A route's splines, then its fillets (straight lines and arcs: the curvature bound by
         # construction), before a longer route's.
         unique = []
-        for origin, candidate in candidates:
+        for route, candidate in candidates:
             if not any(np.array_equal(candidate, c) for _, c in unique):
-                unique.append((origin, candidate))
-        for origin, candidate in unique:
-            smooth = smooth_path(candidate, cmap, dis_th, kappa_max, params.path_spacing, ends)
+                unique.append((route, candidate))
+        for route, candidate in unique:
+            smooth = smooth_path(candidate, cmap, dis_th, kappa_max, spacing, ends)
             if smooth is not None:
-                raw = origin
-                break
-        for origin, candidate in unique:
-            if smooth is not None:
-                break
+                return smooth, route
+        for route, candidate in unique:
             # Nodes merged where the fillets do not fit otherwise (merging moves the path).
             for merge in (FILLET_MERGE, None):
-                out = fillet_path(candidate, 1.05 / kappa_max, params.path_spacing, merge)
+                out = fillet_path(candidate, 1.05 / kappa_max, spacing, merge)
                 if out is not None and _path_ok(out, cmap, dis_th, kappa_max, ends):
-                    smooth, raw = out, origin
-                    break
-            if smooth is not None:
-                break
-        if smooth is not None:
-            break
-    if smooth is None:
-        return PlanResult(
-            "no_path",
-            "no spline kept the clearance and curvature bounds",
-            raw,
-            None,
-            trees,
-            c_best,
-            ellipse,
-            used,
-            first_time,
-        )
-    return PlanResult("ok", "", raw, smooth, trees, c_best, ellipse, used, first_time)
+                    return out, route
+    return None, groups[0][1][0][0]
 
 
 def _min_clearance(path: np.ndarray, cmap: ClearanceMap, ends) -> float:
@@ -1181,11 +1238,17 @@ def fillet_path(
     )
 
 
-#: Fraction of the turn limit a steered node may turn from its nearest node's heading.
-STEER_TURN = 0.9
+#: Tries of the first pass, each with a box twice as wide and twice the density (the tree
+#: grows on: a try costs the nodes it adds).
+FIRST_PASS_TRIES = 6
 
-#: Tries of the first pass, each with a box twice as wide and twice the density.
-FIRST_PASS_TRIES = 5
+#: The informed set is drawn again once its c_best (``shrink_informed``, ``geodesic_levels``)
+#: moved this fraction from the c_best it was drawn for.
+SHRINK_STEP = 0.01
+
+#: The first level of ``geodesic_levels``: this times the geodesic bound's shortest path (the
+#: bound errs low, by the grid's stretch and three cells).
+LEVEL_START = 1.05
 
 #: The grid routes tried, (keep, inflation) m: the straightened route keeps dis_th + keep,
 #: and so do its cells and the steps between them; edges with less than that + inflation cost
@@ -1202,6 +1265,12 @@ FILLET_MERGE = 0.02
 
 #: m of extra clearance the shortcut path keeps, so that smoothing can round its corners.
 SMOOTHING_ROOM = 0.05
+
+#: A smoothing spline's start and goal weigh this many times the points between.
+END_WEIGHT = 100.0
+
+#: m, the farthest a smoothing spline's ends may lie from the start and goal.
+END_TOLERANCE = 0.005
 
 
 def _resample(tck, length_hint: float, spacing: float, u_max: float = 1.0):
@@ -1267,18 +1336,25 @@ def smooth_path(
     chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
     u = chord / chord[-1]
     k = min(3, len(dense) - 1)
+    # The ends weigh END_WEIGHT times the other points: a smoothing fit may stray from the
+    # raw path in between, not at the start and goal (a fit that does is not used).
+    weights = np.ones(len(dense))
+    weights[[0, -1]] = END_WEIGHT
     for tol in (0.08, 0.05, 0.03, 0.015, 0.0):  # m, RMS deviation allowed from the raw path
         try:
             tck, _ = interpolate.splprep(
-                [dense[:, 0], dense[:, 1]], u=u, k=k, s=len(dense) * tol**2
+                [dense[:, 0], dense[:, 1]], w=weights, u=u, k=k, s=len(dense) * tol**2
             )
         except (ValueError, TypeError):
+            continue
+        ends = np.column_stack(interpolate.splev([0.0, 1.0], tck))
+        if np.max(np.linalg.norm(ends - pts[[0, -1]], axis=1)) > END_TOLERANCE:
             continue
         # Checked every 1 cm first (most fits fail), then resampled at the output spacing.
         if not _path_ok(_resample(tck, length, 0.01), cmap, dis_th, kappa_max, end_threshold):
             continue
         out = _resample(tck, length, spacing)
-        # Pin the ends exactly on start and goal.
+        # Pin the ends exactly on start and goal (they are within END_TOLERANCE).
         out["x"][0], out["y"][0] = pts[0]
         out["x"][-1], out["y"][-1] = pts[-1]
         if _path_ok(out, cmap, dis_th, kappa_max, end_threshold):

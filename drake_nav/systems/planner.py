@@ -37,6 +37,9 @@ class PlannerStats:
             people marked (False: no path did, and it was planned without the berth).
         turns: per plan, whether its path starts with a turn in place (no path left within
             the turn limit of the robot's heading).
+        sources: per plan, where its path came from (messages.PATH_SOURCES; "" for a plan
+            that failed).
+        lengths: per plan, its path's length (m; 0 for a plan that failed).
     """
 
     plans: int = 0
@@ -46,6 +49,8 @@ class PlannerStats:
     goal: tuple = ()
     berths: tuple = ()
     turns: tuple = ()
+    sources: tuple = ()
+    lengths: tuple = ()
 
 
 def path_from_plan(result, t: float) -> Path:
@@ -53,7 +58,9 @@ def path_from_plan(result, t: float) -> Path:
     if result.status != "ok":
         return Path.failed(result.status, result.reason, t)
     s = result.smooth
-    return Path(s["x"], s["y"], s["theta"], s["curvature"], s["s"], status="ok", t=t)
+    return Path(
+        s["x"], s["y"], s["theta"], s["curvature"], s["s"], status="ok", t=t, source=result.source
+    )
 
 
 def _distance_to_path(path: Path, p: np.ndarray) -> float:
@@ -99,6 +106,11 @@ class RRTStarPlanner(LeafSystem):
     robot stopped facing a wall), the plan is made again with the first edge free: the robot
     turns in place (the follower's speed reference is 0 while the heading error exceeds 90
     degrees), as a differential drive can; every other turn keeps the limit.
+
+    The searches of one replan (berth, plain, turn in place) share ``sample_budget``: the
+    berth search half of it, the others what is left, each at least a quarter; a replan's
+    time is bounded by a count, so a seed still fixes it. Each plan's source (where its path
+    came from, ``messages.PATH_SOURCES``) rides on the path and in the stats.
 
     .. pydrake_system::
 
@@ -249,21 +261,29 @@ class RRTStarPlanner(LeafSystem):
         tries += [(cmap, False), (cmap, True)]
 
         made: dict = {}
+        budget = self._params.sample_budget
+        spent = 0
 
         def plan(grid: ClearanceMap, turned: bool):
-            # (The same draws for every search of this replan: each one is made once.)
+            # The same draws for every search of this replan: each one is made once. The
+            # searches share the replan's sample_budget: a berth search (a plain one may
+            # follow) half of it, the others what is left, each at least a quarter.
+            nonlocal spent
             key = (grid is berth_map, turned)
             if key not in made:
+                share = 0.5 if grid is berth_map else 1.0
+                left = max(int(share * (budget - spent)), budget // 4)
                 made[key] = plan_path(
                     pose,
                     goal,
                     grid,
-                    self._params,
+                    dc.replace(self._params, sample_budget=left),
                     robot_radius=self._radius,
                     kappa_max=self._kappa,
                     rng=rng_for(self._seed, "planner", stats.plans),
                     turn_in_place=turned,
                 )
+                spent += made[key].samples
             return made[key]
 
         for grid, turned in tries:
@@ -299,9 +319,8 @@ class RRTStarPlanner(LeafSystem):
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
         ms = (time.perf_counter() - start) * 1e3
-        state.get_mutable_abstract_state(int(self._path)).set_value(
-            path_from_plan(result, context.get_time())
-        )
+        new_path = path_from_plan(result, context.get_time())
+        state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
         state.get_mutable_abstract_state(int(self._stats)).set_value(
             PlannerStats(
                 stats.plans + 1,
@@ -311,6 +330,8 @@ class RRTStarPlanner(LeafSystem):
                 tuple(float(g) for g in goal),
                 (*stats.berths, kept),
                 (*stats.turns, turned and result.status == "ok"),
+                (*stats.sources, new_path.source),
+                (*stats.lengths, new_path.length),
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
