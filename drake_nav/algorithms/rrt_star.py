@@ -45,6 +45,7 @@ from scipy.sparse import csgraph
 
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_tree import (
+    HALF_DIAGONAL,
     STALL_ATTEMPTS,
     STEER_TURN,
     ScalarClearance,
@@ -75,11 +76,6 @@ __all__ = [
     "shortcut_path",
     "smooth_path",
 ]
-
-
-#: Half a square cell's diagonal, in cells (rounded up): the farthest a point is from its
-#: cell's centre.
-_HALF_DIAGONAL = 0.70711
 
 
 @dc.dataclass(frozen=True)
@@ -113,7 +109,7 @@ class ClearanceMap:
         else:
             dist = ndimage.distance_transform_edt(~occ) * resolution
         return cls(
-            np.asarray(origin, float), float(resolution), dist, 2 * _HALF_DIAGONAL * resolution
+            np.asarray(origin, float), float(resolution), dist, 2 * HALF_DIAGONAL * resolution
         )
 
     @classmethod
@@ -122,7 +118,7 @@ class ClearanceMap:
         dist = np.asarray(distance, float)
         if dist.ndim != 2 or not np.all(np.isfinite(dist) | (dist == np.inf)):
             raise ValueError("distance: must be a 2-D array of finite values or +inf")
-        return cls(np.asarray(origin, float), float(resolution), dist, _HALF_DIAGONAL * resolution)
+        return cls(np.asarray(origin, float), float(resolution), dist, HALF_DIAGONAL * resolution)
 
     def with_berth(self, movable: np.ndarray, berth: float) -> "ClearanceMap":
         """This map with the occupied cells in ``movable`` kept ``berth`` (m) farther away.
@@ -221,7 +217,7 @@ def rasterize(distance_fn, bounds, resolution: float, margin: float = 0.5) -> Cl
     """
     origin, pts, shape = _cell_centres(bounds, resolution, margin)
     d = np.asarray(distance_fn(pts)).reshape(shape)
-    return ClearanceMap.from_occupancy(d <= _HALF_DIAGONAL * resolution, origin, resolution)
+    return ClearanceMap.from_occupancy(d <= HALF_DIAGONAL * resolution, origin, resolution)
 
 
 def sample_distance(distance_fn, bounds, resolution: float, margin: float = 0.5) -> ClearanceMap:
@@ -918,8 +914,10 @@ class _InformedSet:
     major axis c_best) within the sampling bounds, cut (``geodesic_informed``) to where the
     geodesic bound admits a path shorter than c_best.
 
-    ``c_best`` may only shrink (``shrink``): the set follows it (Gammell et al.'s informed
-    RRT*, whose c_best is the best solution so far; the paper keeps the first pass's).
+    :meth:`set` draws it again for another c_best: the pass moves it where
+    ``geodesic_levels`` (rising from the bound's shortest corridor) or ``shrink_informed``
+    (the tree's own path, as in Gammell et al.'s informed RRT*) are on; the paper keeps the
+    first pass's.
     """
 
     def __init__(self, problem: _Problem, c_best: float, geo: "GeodesicBound | None"):

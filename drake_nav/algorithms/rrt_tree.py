@@ -3,10 +3,12 @@
 One sample at a time, as RRT* is written (Karaman & Frazzoli 2011; the paper's loop):
 
 1. :meth:`Tree.nearest` — the node nearest the sample (a bucket grid of cell ``max_edge``,
-   numpy over every node only when no node lies in the sample's 3 x 3 block of buckets);
+   numpy over every node only when no node lies in the sample's 3 x 3 block of buckets); or,
+   beyond the paper (``reachable_nearest``), :meth:`Tree.nearest_reachable` — the nearest
+   node from which the sample lies within STEER_TURN of the turn limit of its heading;
 2. :func:`steer` — "adjust A to ensure that A is close to at least one node": within
-   ``max_edge`` of the nearest node (and, beyond the paper, turned to within STEER_TURN of the
-   turn limit of that node's heading, so a frontier pointing away from a sample still grows);
+   ``max_edge`` of that node (and, beyond the paper, ``steer_turn``: where no node can reach
+   the sample, turned to within STEER_TURN of the turn limit of its nearest node's heading);
 3. :meth:`Tree.near` — the nodes within ``max_edge`` of A (its 3 x 3 buckets);
 4. :func:`_choose_parent` — the near node B of least cost through which the edge B -> A keeps
    clearance > dis_th and turns less than angle_th from B's own edge (C -> B);
@@ -29,6 +31,7 @@ import math
 import numpy as np
 
 __all__ = [
+    "HALF_DIAGONAL",
     "STALL_ATTEMPTS",
     "STEER_TURN",
     "ScalarClearance",
@@ -45,6 +48,11 @@ STEER_TURN = 0.9
 STALL_ATTEMPTS = 2000
 
 _TWO_PI = 2.0 * math.pi
+
+#: Half a square cell's diagonal, in cells (rounded up): the farthest a point is from its
+#: cell's centre.
+HALF_DIAGONAL = 0.70711
+
 #: Nodes nearest a sample checked one by one before every node is (Tree.nearest_reachable).
 _FEW = 8
 
@@ -79,7 +87,7 @@ class ScalarClearance:
         self._inv = 1.0 / float(cmap.resolution)
         self._jmax = padded.shape[1] - 1
         self._imax = padded.shape[0] - 1
-        self.lip = 2.0 * 0.70711 * float(cmap.resolution)
+        self.lip = 2.0 * HALF_DIAGONAL * float(cmap.resolution)
         self.step = 0.5 * float(cmap.resolution)  # the smallest step: segments_free's spacing
 
     def at(self, x: float, y: float) -> float:
@@ -94,11 +102,14 @@ class ScalarClearance:
     def segment_free(
         self, ax: float, ay: float, bx: float, by: float, th: float, ca: float | None = None
     ) -> bool:
-        """Whether every point of a -> b clears th (m) on the map.
+        """Whether a -> b clears th (m): samples from a, each at most ``step`` (half a cell)
+        from the next where the map proves nothing more, whose clearance must exceed th.
 
-        Samples from a: each sample's clearance c must exceed th, and the next is
-        max(c - th - lip, step) further on (the map proves the points between), the last at b.
-        ``ca``: a's clearance where known.
+        After a sample with clearance c the next is max(c - th - lip, step) further on (the
+        map proves the points between clear th), the last at b. As
+        :meth:`ClearanceMap.segments_free`, a free segment's true clearance exceeds th less
+        a quarter cell (a point is within step / 2 of a sample). ``ca``: a's clearance where
+        known.
         """
         dx, dy = bx - ax, by - ay
         length = math.hypot(dx, dy)
@@ -349,7 +360,7 @@ def _rewire(tree, look, k, near, dis_th, th_goal, angle_th) -> None:
     keeps the clearance (th_goal into the goal node) and turns less than angle_th from k's
     heading, and x's children's edges turn less than angle_th from it."""
     xk, yk = tree.xs[k], tree.ys[k]
-    ck, hk, cost_k = tree.clr[k], tree.hdg[k], tree.cst[k]
+    hk, cost_k = tree.hdg[k], tree.cst[k]
     par, cst, hdg, kids = tree.par, tree.cst, tree.hdg, tree.kids
     for x, d in near:
         if x == 0 or x == par[k]:
@@ -363,10 +374,7 @@ def _rewire(tree, look, k, near, dis_th, th_goal, angle_th) -> None:
         if any(_turn(ang, hdg[child]) >= angle_th for child in kids[x]):
             continue
         th = th_goal if x == tree.goal else dis_th
-        cx = tree.clr[x]
-        if (ck if ck < cx else cx) - 0.5 * d - look.lip <= th and not look.segment_free(
-            xk, yk, tree.xs[x], tree.ys[x], th, ck
-        ):
+        if not _edge_free(look, tree, k, tree.xs[x], tree.ys[x], tree.clr[x], d, th):
             continue
         tree.reparent(x, k, ang, new_cost)
 
