@@ -69,6 +69,7 @@ _METRICS = (
 RESULT_COLUMNS = (
     "scenario",
     "method",
+    "profile",
     "seed",
     "outcome",
     *_METRICS,
@@ -79,6 +80,9 @@ RESULT_COLUMNS = (
     "wall_time_s",
     "error",
 )
+
+#: The numeric columns of results.csv (empty: not applicable).
+_NUMBER_COLUMNS = RESULT_COLUMNS[5:-1]
 
 _BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -91,6 +95,8 @@ class BenchJob:
     source: str  # the path it loads from
     method: str
     seed: int
+    profile: str = "default"  # the parameter profile (drake_nav.profiles)
+    overrides: tuple = ()  # SECTION.FIELD=VALUE strings applied after it
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -142,7 +148,12 @@ def _row_from_result(job: BenchJob, result) -> dict:
     d = result.to_dict()
     comp = d["compute_ms"]
     planner = comp.get("per_component", {}).get("planner", {})
-    row = {"scenario": job.scenario, "method": job.method, "seed": job.seed}
+    row = {
+        "scenario": job.scenario,
+        "method": job.method,
+        "profile": job.profile,
+        "seed": job.seed,
+    }
     row["outcome"] = d["outcome"]
     for k in _METRICS:
         row[k] = d[k]
@@ -157,7 +168,13 @@ def _row_from_result(job: BenchJob, result) -> dict:
 
 def _error_row(job: BenchJob, message: str, wall: float) -> dict:
     row = dict.fromkeys(RESULT_COLUMNS)
-    row.update(scenario=job.scenario, method=job.method, seed=job.seed, outcome="error")
+    row.update(
+        scenario=job.scenario,
+        method=job.method,
+        profile=job.profile,
+        seed=job.seed,
+        outcome="error",
+    )
     row.update(wall_time_s=wall, error=message.replace("\n", " ")[:500])
     return row
 
@@ -169,7 +186,9 @@ def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
     start = time.perf_counter()
     try:
         scenario = load_scenario(job.source)
-        result = run_episode(scenario, job.method, job.seed)
+        result = run_episode(
+            scenario, job.method, job.seed, profile=job.profile, overrides=job.overrides
+        )
         if runs_dir is not None:
             write_episode(result, Path(runs_dir) / job.run_dir_name)
         return _row_from_result(job, result)
@@ -205,7 +224,7 @@ def _parse_row(fields: list) -> dict:
     raw = dict(zip(RESULT_COLUMNS, fields, strict=True))
     if not raw["scenario"] or not raw["method"]:
         raise ValueError("empty scenario or method")
-    row: dict = {"scenario": raw["scenario"], "method": raw["method"]}
+    row: dict = {"scenario": raw["scenario"], "method": raw["method"], "profile": raw["profile"]}
     try:
         row["seed"] = int(raw["seed"])
     except ValueError:
@@ -213,7 +232,7 @@ def _parse_row(fields: list) -> dict:
     if raw["outcome"] not in OUTCOMES:
         raise ValueError(f"outcome = {raw['outcome']!r} is not one of {', '.join(OUTCOMES)}")
     row["outcome"] = raw["outcome"]
-    for c in RESULT_COLUMNS[4:-1]:
+    for c in _NUMBER_COLUMNS:
         if raw[c] == "":
             row[c] = None
             continue
@@ -244,6 +263,14 @@ def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = Non
     torn = lines[-1] != ""  # the last write did not finish its line
     if not torn:
         lines = lines[:-1]
+    if lines and lines[0] == ",".join(c for c in RESULT_COLUMNS if c != "profile"):
+        raise ConfigError(
+            str(path),
+            "(header)",
+            lines[0][:80],
+            "written by an earlier drake-nav (no profile column): use --force to start over "
+            "or another --out",
+        )
     if not lines or lines[0] != ",".join(RESULT_COLUMNS):
         head = lines[0] if lines else ""
         raise ConfigError(
@@ -352,15 +379,23 @@ def _clock(seconds: float) -> str:
 # the bench
 
 
-def _check_manifest(out: Path, scenarios, methods, force: bool) -> dict:
+def _check_manifest(
+    out: Path, scenarios, methods, force: bool, profile: str = "default", overrides=()
+) -> dict:
     manifest_path = out / "bench.json"
     digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
-    old = {}
+    config = {"profile": profile, "overrides": list(overrides)}
+    old, old_config = {}, None
     if manifest_path.exists():
         try:
-            old = json.loads(manifest_path.read_text(encoding="utf-8"))["scenarios"]
+            manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+            old = manifest["scenarios"]
             if not isinstance(old, dict):
                 raise TypeError("scenarios is not a mapping")
+            old_config = {
+                "profile": manifest.get("profile", "default"),
+                "overrides": manifest.get("overrides", []),
+            }
         except (ValueError, KeyError, TypeError) as e:
             raise ConfigError(
                 str(manifest_path),
@@ -368,6 +403,17 @@ def _check_manifest(out: Path, scenarios, methods, force: bool) -> dict:
                 "...",
                 f"unreadable bench manifest ({e}); use --force to start over",
             ) from None
+    if not force and old_config is not None and old and old_config != config:
+        raise ConfigError(
+            None,
+            "--out",
+            str(out),
+            f"holds results of --profile {old_config['profile']}"
+            + "".join(f" --set {o}" for o in old_config["overrides"])
+            + f", not of --profile {profile}"
+            + "".join(f" --set {o}" for o in overrides)
+            + "; use --force to discard them or another --out",
+        )
     if not force:
         for name, info in digests.items():
             if name in old and old[name].get("sha256") != info["sha256"]:
@@ -379,7 +425,8 @@ def _check_manifest(out: Path, scenarios, methods, force: bool) -> dict:
                     f"{old[name].get('source')}); use --force to discard them or another --out",
                 )
     merged = {**old, **digests}
-    _write_atomic(manifest_path, json.dumps({"version": 1, "scenarios": merged}, indent=2) + "\n")
+    manifest = {"version": 2, **config, "scenarios": merged}
+    _write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")
     return merged
 
 
@@ -396,6 +443,8 @@ def run_bench(
     keep_runs: bool = True,
     progress: bool = True,
     stream=None,
+    profile: str = "default",
+    overrides: Sequence[str] = (),
 ) -> dict:
     """Run every (scenario, method, seed) episode not yet in ``out/results.csv``, then write the
     summary and figures. Returns ``{"rows": ..., "ran": n, "summary": ...}``.
@@ -409,6 +458,8 @@ def run_bench(
         force: discard the directory's earlier results first.
         figures: write the PNG figures.
         keep_runs: write every episode's files to ``out/runs/``.
+        profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), for every episode.
+        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile.
     """
     from drake_nav.navigation import METHODS
 
@@ -429,6 +480,11 @@ def run_bench(
     loaded = expand_scenarios(scenarios)
     if not loaded:
         raise ConfigError(None, "SCENARIO", "", "name at least one scenario")
+    from drake_nav.profiles import configure_params
+
+    overrides = tuple(overrides)
+    for s in loaded:  # a bad profile or override is an error now, not in every episode
+        configure_params(s.params, profile, overrides)
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(None, "--out", str(out), "exists and is not a directory")
@@ -444,7 +500,7 @@ def run_bench(
         for name in ("runs", "figures"):
             shutil.rmtree(out / name, ignore_errors=True)
     out.mkdir(parents=True, exist_ok=True)
-    _check_manifest(out, loaded, methods, force)
+    _check_manifest(out, loaded, methods, force, profile, overrides)
     results_path = out / "results.csv"
     rows, bad = read_results(results_path, warn=lambda m: stream.write(f"warning: {m}\n"))
     if bad:
@@ -454,7 +510,7 @@ def run_bench(
             f"{results_path.with_name('results.rejected.csv')}; their episodes run again\n"
         )
     wanted = [
-        BenchJob(s.name, s.source, m, seed)
+        BenchJob(s.name, s.source, m, seed, profile, overrides)
         for seed in range(first_seed, first_seed + runs)
         for s in loaded
         for m in methods
@@ -504,7 +560,7 @@ def run_bench(
         appender.close()
     selected = [rows[j.key] for j in wanted]
     summary = summarize(selected)
-    write_summary(summary, out, runs=runs)
+    write_summary(summary, out, runs=runs, profile=profile, overrides=overrides)
     if figures:
         from drake_nav.plots import bench_figures
 
@@ -626,7 +682,13 @@ def summary_markdown(summary: Sequence[dict]) -> str:
     return head + "\n".join(lines) + "\n"
 
 
-def write_summary(summary: Sequence[dict], out: "str | Path", runs: int | None = None) -> None:
+def write_summary(
+    summary: Sequence[dict],
+    out: "str | Path",
+    runs: int | None = None,
+    profile: str = "default",
+    overrides: Sequence[str] = (),
+) -> None:
     """Write ``summary.md`` and ``summary.csv`` (atomically) to the bench directory."""
     out = Path(out)
     buf = io.StringIO()
@@ -637,6 +699,7 @@ def write_summary(summary: Sequence[dict], out: "str | Path", runs: int | None =
     _write_atomic(out / "summary.csv", buf.getvalue())
     intro = (
         "# drake-nav bench summary\n\n"
+        f"Profile {profile}{''.join(f' --set {o}' for o in overrides)}. "
         "Rates over all runs; time to goal: mean ± std over successes; distances surface to "
         "surface; impact: the largest speed of the robot (not of the person) at a "
         "collision.\n\n"

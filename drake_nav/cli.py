@@ -152,10 +152,19 @@ def _cmd_world(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _configured(args: argparse.Namespace) -> Scenario:
+    """The scenario named by ``args.scenario`` with ``--profile`` and ``--set`` applied."""
+    from drake_nav.profiles import configure_params
+
+    scenario = load_scenario(args.scenario)
+    scenario.params = configure_params(scenario.params, args.profile, args.set)
+    return scenario
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
     from drake_nav.planning import plan_on_scenario, plot_plan
 
-    scenario = load_scenario(args.scenario)
+    scenario = _configured(args)
     if args.seed < 0:
         raise ConfigError(None, "--seed", args.seed, "must be >= 0")
     plot = _output_file("--plot", args.plot, ".png", args.force) if args.plot else None
@@ -163,10 +172,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if plot:
         plot_plan(report, scenario, plot)
     info = report.summary()
+    info.update(profile=args.profile, overrides=list(args.set))
     if args.json:
         print(json.dumps(info))
         return EXIT_OK
     print(f"scenario      {scenario.name}: status {report.status} {report.result.reason}".rstrip())
+    print(f"profile       {_profile_text(args)}")
     if report.status == "ok":
         print(f"source        {report.source}")
     print(f"planning time {info['planning_time_s'] * 1e3:.1f} ms", end="")
@@ -192,8 +203,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from drake_nav.episode import run_episode, write_episode
     from drake_nav.navigation import METHODS
+    from drake_nav.profiles import configure_params
 
     scenario = load_scenario(args.scenario)
+    configure_params(scenario.params, args.profile, args.set)  # bad input exits 2 here
     if args.method not in METHODS:
         raise ConfigError(None, "--method", args.method, f"must be one of {', '.join(METHODS)}")
     if args.seed < 0:
@@ -221,9 +234,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         meshcat=meshcat,
         record=record,
         realtime_rate=1.0 if args.meshcat else 0.0,
+        profile=args.profile,
+        overrides=args.set,
     )
     files = write_episode(result, out)
     print(result.summary_line())
+    print(f"profile     {_profile_text(args)}")
     print(f"wrote       {', '.join(str(f) for f in files.values())}")
     if record:
         print(f"replay      {record}")
@@ -244,6 +260,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         force=args.force,
         figures=not args.no_figures,
         progress=not args.quiet,
+        profile=args.profile,
+        overrides=args.set,
     )
     out = Path(args.out)
     print((out / "summary.md").read_text(encoding="utf-8").split("\n\n", 2)[-1], end="")
@@ -288,6 +306,28 @@ def _suites() -> dict:
     from drake_nav.bench import SUITES
 
     return SUITES
+
+
+def _profile_text(args: argparse.Namespace) -> str:
+    return args.profile + "".join(f" --set {o}" for o in args.set)
+
+
+def _add_profile_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--profile",
+        default="default",
+        choices=("default", "paper"),
+        help="parameter profile over the scenario's: default (every addition at its default) "
+        "or paper (Algorithms 1 and 3 as written, every addition off)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.FIELD=VALUE",
+        help="override one parameter after the profile, e.g. --set gvo.p_th=0.2 or "
+        "--set gvo.acceleration_window=null (repeatable)",
+    )
 
 
 class _Parser(argparse.ArgumentParser):
@@ -353,8 +393,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--json",
         action="store_true",
         help="print one JSON object: status, source, planning_time_s, first_path_time_s, "
-        "path_length, raw_path_length, min_clearance, max_curvature (and reason)",
+        "path_length, raw_path_length, min_clearance, max_curvature, reason, profile, "
+        "overrides",
     )
+    _add_profile_arguments(p)
     p.set_defaults(func=_cmd_plan)
     p = sub.add_parser(
         "run",
@@ -373,6 +415,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--force", action="store_true", help="overwrite a non-empty --out DIR / --record file"
     )
+    _add_profile_arguments(p)
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser(
         "bench",
@@ -395,6 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="discard DIR's earlier results first")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    _add_profile_arguments(p)
     p.set_defaults(func=_cmd_bench)
     p = sub.add_parser(
         "plot",

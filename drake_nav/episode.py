@@ -14,12 +14,14 @@ import json
 import os
 import time
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_nav.navigation import build_navigation_diagram
+from drake_nav.profiles import configure_params
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     dwa,
@@ -101,6 +103,10 @@ class EpisodeResult:
     scenario_source: str = ""
     #: What degraded and recovered: (t s, component, message), in order (``events.log``).
     events: list = dc.field(default_factory=list)
+    #: The parameter profile (``default`` or ``paper``) and the ``SECTION.FIELD=VALUE``
+    #: overrides applied over the scenario's parameters (:mod:`drake_nav.profiles`).
+    profile: str = "default"
+    overrides: list = dc.field(default_factory=list)
 
     def to_dict(self) -> dict:
         """JSON-able result (without the trajectory arrays)."""
@@ -228,6 +234,9 @@ def run_episode(
     meshcat=None,
     record: "str | Path | None" = None,
     realtime_rate: float = 0.0,
+    *,
+    profile: str = "default",
+    overrides: Sequence[str] = (),
 ) -> EpisodeResult:
     """Simulate one episode until success, collision or the time limit.
 
@@ -238,7 +247,15 @@ def run_episode(
         meshcat: a Meshcat to show the run in, or None.
         record: path of a self-contained HTML replay (a localhost Meshcat is made if needed).
         realtime_rate: pace the simulation (1.0 = real time); 0 runs as fast as possible.
+        profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), over the scenario's
+            parameters.
+        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile.
+
+    Raises:
+        ConfigError: an unknown profile or a bad override (before anything is built).
     """
+    overrides = list(overrides)
+    scenario = dc.replace(scenario, params=configure_params(scenario.params, profile, overrides))
     if record is not None and meshcat is None:
         from drake_nav.visualization import make_meshcat
 
@@ -341,6 +358,8 @@ def run_episode(
         paths=paths,
         scenario_source=scenario.source,
         events=log.events,
+        profile=profile,
+        overrides=overrides,
     )
 
 

@@ -165,7 +165,13 @@ def build_navigation_diagram(
     else:
         gvo = b.AddNamedSystem(
             "gvo_selector",
-            GVOSelector(p.gvo, p.platform, period, acceleration_window=p.gvo.acceleration_window),
+            GVOSelector(
+                p.gvo,
+                p.platform,
+                period,
+                acceleration_window=p.gvo.acceleration_window,
+                cruise_speed=p.follower.v_cruise if method == "gvo_rrt" else None,
+            ),
         )
         b.Connect(reference_port, gvo.GetInputPort("reference_action"))
         b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))

@@ -162,6 +162,14 @@ class TrackerParams(_Validated):
     gate_chi2: float = num(13.8, gt=0.0)  # Mahalanobis d^2 gate (99.9% for 2 dof)
     maneuver_chi2: float = num(9.21, gt=0.0)  # innovation d^2 above this: a maneuver (99%)
     maneuver_scale: float = num(20.0, ge=1.0)  # acceleration noise x this for a maneuver step
+    # additions to the paper's Kalman filter (each off in the paper profile). A maneuver step:
+    # an innovation above maneuver_chi2 re-predicts with a velocity jump (False: the plain
+    # filter): a person who set off from standing was read at twice their speed, then deleted
+    maneuver: bool = True
+    # tracks and clusters left over after gating are paired within the distance a person can
+    # cover since the track's update (False: a new tentative track): a standing person who set
+    # off at a run lost their confirmed track and was unseen while a new one confirmed
+    reacquire: bool = True
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted
@@ -262,49 +270,77 @@ class GVOParams(_Validated):
     """Generalized velocity obstacles (paper Algorithm 3, eq. 7-8).
 
     Thresholds left at ``None`` are derived from the platform's limits (see the GVO module).
+    Provenance in each comment: ``paper`` (Algorithm 3, an equation), ``derived`` (from what)
+    or ``chosen`` (why). Below the line, each addition to Algorithm 3: its switch, its default
+    and the failure it answers (``drake_nav.profiles.PAPER`` switches them all off; their
+    ablation is in docs/gvo.md).
     """
 
-    n_actions: int = num(500, ge=2, le=20000)  # sampled (v, w) actions
-    dt: float = num(0.1, ge=0.01, le=1.0)  # s, step of the predicted arcs
-    t_s_th: float | None = num(None, gt=0.0)  # s, static look-ahead window
-    t_d_th: float | None = num(None, gt=0.0)  # s, dynamic (people) look-ahead window
-    t_c_th: float | None = num(None, gt=0.0)  # s, stop when every action collides sooner
-    dis_sta: float | None = num(None, gt=0.0)  # m, static points farther away are ignored
-    p_th: float = num(0.1, gt=0.0, lt=1.0)  # threshold on the normalised person PDF
-    static_margin: float = num(0.05, ge=0.0)  # m, added to the robot radius for static points
-    person_margin: float = num(0.25, ge=0.0)  # m, kept between robot and person surfaces
-    # s, a time headway: each action keeps headway x its speed more than person_margin from
-    # people (0: off, the paper's fixed margin; see the README's GVOSelector)
-    headway: float = num(0.0, ge=0.0, le=5.0)
-    # s, a time headway toward people who stand (tracks not moving), who may walk off across
-    # the path at any moment: standing_headway x the action's speed more (0: off; see the
-    # README's GVOSelector)
-    standing_headway: float = num(0.0, ge=0.0, le=5.0)
-    # s, toward the walkers the robot trails (ahead, walking away from it): each action keeps
-    # (their speed + its speed) x (reaction_time + its speed / a_max) more, the ground one who
-    # turns back closes while the robot reacts and brakes to rest (0: off; see the README's
-    # GVOSelector)
-    reaction_time: float = num(0.1, ge=0.0, le=2.0)
-    w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to the reference action
-    w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to the reference action
-    full_propagation: bool = False  # Sigma(t) with the cross-covariance (default: the paper's)
-    stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this (no scans): stop
+    n_actions: int = num(500, ge=2, le=20000)  # sampled (v, w) actions (chosen: n unstated)
+    dt: float = num(0.1, ge=0.01, le=1.0)  # s, step of the predicted arcs (paper: delta t)
+    t_s_th: float | None = num(None, gt=0.0)  # s, static look-ahead (derived: 1.5 v_max/a_max)
+    t_d_th: float | None = num(None, gt=0.0)  # s, people look-ahead (derived: t_s_th + 1.5 s)
+    t_c_th: float | None = num(None, gt=0.0)  # s, stop below (derived: 0.5 v_max / a_max)
+    dis_sta: float | None = num(None, gt=0.0)  # m, static range (derived: v_max t_s_th + r)
+    p_th: float = num(0.1, gt=0.0, lt=1.0)  # normalised person PDF threshold (chosen: 2.15 sd)
+    # m, added to the robot radius for static points (chosen: the distance grid's cells; the
+    # paper compares D_s with the radius alone)
+    static_margin: float = num(0.05, ge=0.0)
+    # m, kept between robot and person surfaces (addition, 0 in the paper profile: the
+    # paper's f_d reaches contact 2.15 sd from the predicted line; 0.25 m is chosen as a
+    # personal distance)
+    person_margin: float = num(0.25, ge=0.0)
+    w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to u* (paper: the 2-norm)
+    w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to u* (chosen: w is cheaper)
+    # Sigma(t) with the cross-covariance (False: the paper's Sigma_p + t^2 Sigma_v)
+    full_propagation: bool = False
+    # ---- additions to Algorithm 3 (each off in the paper profile) ----
     # s: sample only the actions the acceleration limits reach in this time from the current
-    # velocity (None: the whole (v, w) box, as the paper; see the README's GVOSelector)
+    # velocity (None: the whole (v, w) box, as the paper): arcs the base could not reach were
+    # chosen, the motion that followed was not the arc checked, and it surged into a person
     acceleration_window: float | None = num(0.3, gt=0.0)
-    # m/s, the fastest escape out of the static margin when already inside it (None: no
-    # escape, the robot stops there as the paper's GVO would; see the README's GVOSelector)
+    # the clusterer's mapped cells within dis_sta join the scan's static points (False: the
+    # scan alone, as the paper): a robot turning hard at speed hit a block in the lidar's
+    # blind sector behind it
+    static_map: bool = True
+    # m/s, the fastest escape out of the static margin when already inside it, and turns in
+    # place away from one-sided obstacles (None: no escape, as the paper): a robot that range
+    # noise or newly mapped cells put inside the margin stopped there for good
     escape_speed: float | None = num(0.1, gt=0.0)
-    # where every action breaks a margin within t_c_th, take the nearest-reference action, no
-    # faster than the robot now, that keeps the static margin and comes within 0.1 m of no
-    # person over the horizon, before stopping (False: stop, as the paper; see the README's
-    # GVOSelector)
-    contact_fallback: bool = True
+    # where the accepted action nearest u* stands beside an obstacle ahead on one side while
+    # u* moves on, the nearest one turning away from it (False: the nearest, as the paper): at
+    # a wall's end its path bends around, the robot turned slowly toward it and stood there
+    turn_away: bool = True
+    # toward the walkers the robot trails (ahead, walking away): each action keeps (their
+    # speed + its speed) x (reaction_time + its speed / a_max) more (False: none, as the
+    # paper): walkers ahead who turned back toward the robot hit it at speed
+    trailing_reach: bool = True
+    reaction_time: float = num(0.1, ge=0.0, le=2.0)  # s, the trailing reach's reaction (chosen)
     # where no action is safe and the longest-lasting one leaves less than t_c_th to brake to
-    # rest from its speed (t_min - v / a_max) before its first violation, take the action with
-    # the most such time in hand instead (False: the longest-lasting one, as the paper; see
-    # the README's GVOSelector)
+    # rest from its speed before its first violation, the one with the most such time in hand
+    # (False: the longest-lasting, as the paper): that is most often the fastest arc, and it
+    # drove into a walker at 0.88 m/s
     brake_aware_fallback: bool = True
+    # where every action breaks a margin within t_c_th, the nearest-u* action, no faster than
+    # now, that keeps the static margin and comes within 0.1 m of no person, before stopping
+    # (False: stop, as the paper): a robot that had crossed a walker's line at speed was hit
+    # while braking for the stop
+    contact_fallback: bool = True
+    # stop when the tracks are older than stale_after (no scans) (False: act on the last
+    # tracks, as the paper): during a lidar dropout the tracks no longer move with the people
+    stale_stop: bool = True
+    stale_after: float = num(0.3, gt=0.0)  # s, tracks older than this are stale (chosen)
+    # s, a time headway: each action keeps headway x its speed more than person_margin from
+    # every person (0: off, the default and the paper)
+    headway: float = num(0.0, ge=0.0, le=5.0)
+    # s, a time headway toward people who stand free (who may walk off across the path):
+    # standing_headway x the action's speed more (0: off, the default and the paper)
+    standing_headway: float = num(0.0, ge=0.0, le=5.0)
+    # while a planned path is followed, static points beyond what the follower's cruise speed
+    # reaches in t_s_th are ignored (the paper: "provided with a reference path, the range of
+    # static obstacles considered can be suppressed"; off by default: the faster actions
+    # reach farther than the cruise speed)
+    path_static_range: bool = False
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

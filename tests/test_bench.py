@@ -134,7 +134,7 @@ def test_a_corrupt_middle_row_is_reported_not_dropped(small, tmp_path, capsys):
     run_bench([str(small)], ["gvo"], runs=2, jobs=1, out=out, figures=False, progress=False)
     lines = (out / "results.csv").read_text().splitlines(keepends=True)
     fields = lines[1].split(",")
-    fields[3] = "sucess"
+    fields[RESULT_COLUMNS.index("outcome")] = "sucess"
     bad = ",".join(fields)
     (out / "results.csv").write_text(lines[0] + bad + lines[2])
     rows, corrupt = read_results(out / "results.csv")
@@ -328,3 +328,39 @@ def test_bench_killed_at_random_points_several_times_completes_the_set(small, tm
     expected = [("small", m, s) for m in ("gvo", "dwa") for s in range(total // 2)]
     assert sorted(rows) == sorted(expected)
     assert len(_rows(out / "results.csv")) == total  # no duplicates
+
+
+def test_bench_records_its_profile_and_refuses_to_mix_profiles(small, tmp_path):
+    """Rows carry the profile, bench.json the profile and overrides, summary.md says both;
+    a resume under another profile or other overrides is refused, --force starts over."""
+    out = tmp_path / "bench"
+    args = dict(runs=1, jobs=1, out=out, figures=False, progress=False)
+    sets = ["gvo.n_actions=100"]
+    run_bench([str(small)], ["gvo"], profile="paper", overrides=sets, **args)
+    rows = _rows(out / "results.csv")
+    assert [r["profile"] for r in rows] == ["paper"]
+    manifest = json.loads((out / "bench.json").read_text())
+    assert manifest["profile"] == "paper" and manifest["overrides"] == sets
+    assert "Profile paper --set gvo.n_actions=100." in (out / "summary.md").read_text()
+    with pytest.raises(Exception, match=r"holds results of --profile paper --set gvo\.n_actions"):
+        run_bench([str(small)], ["gvo"], profile="default", **args)
+    with pytest.raises(Exception, match="not of --profile paper;"):
+        run_bench([str(small)], ["gvo"], profile="paper", **args)
+    again = run_bench([str(small)], ["gvo"], profile="paper", overrides=sets, **args)
+    assert again["ran"] == 0  # same profile and overrides: resumed, nothing to run
+    report = run_bench([str(small)], ["gvo"], force=True, **args)
+    assert report["ran"] == 1 and report["rows"][0]["profile"] == "default"
+
+
+def test_bench_with_a_bad_override_exits_2_before_running(tmp_path, capsys):
+    out = tmp_path / "b"
+    assert main(["bench", "scene1", "--set", "gvo.p_th=abc", "--out", str(out)]) == 2
+    assert "--set gvo.p_th=abc: must be a number" in capsys.readouterr().err
+    assert not (out / "results.csv").exists()
+
+
+def test_results_of_an_earlier_version_are_named_as_such(tmp_path):
+    path = tmp_path / "results.csv"
+    path.write_text(",".join(c for c in RESULT_COLUMNS if c != "profile") + "\n")
+    with pytest.raises(Exception, match="written by an earlier drake-nav"):
+        read_results(path)

@@ -119,3 +119,36 @@ def test_outputs_are_never_silently_overwritten(tmp_path, capsys):
     record.write_text("mine")
     assert main(["world", "empty_room", "--duration", "0.1", "--record", str(record)]) == 2
     assert record.read_text() == "mine"
+
+
+@pytest.mark.parametrize("command", ["run", "plan", "bench"])
+def test_a_bad_override_exits_2_naming_it(command, tmp_path, capsys):
+    args = [command, "scene1", "--set", "gvo.p_th=abc"]
+    if command != "plan":
+        args += ["--out", str(tmp_path / "out")]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "--set gvo.p_th=abc: must be a number" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_plan_json_reports_the_profile_and_the_paper_planner(capsys):
+    """--profile paper plans with Algorithm 1 as written (one informed pass: the path comes
+    from the first pass or that pass); --set on top of it is recorded."""
+    assert (
+        main(["plan", "scene2", "--profile", "paper", "--set", "planner.density=6", "--json"]) == 0
+    )
+    info = json.loads(capsys.readouterr().out)
+    assert info["profile"] == "paper" and info["overrides"] == ["planner.density=6"]
+    assert info["status"] == "ok" and info["source"] in ("rrt_first", "rrt_informed")
+    assert main(["plan", "scene2", "--set", "planner.grid_route=true", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["source"] == "grid"
+
+
+def test_run_records_profile_and_overrides_in_result_json(tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["run", "head_on", "--method", "gvo", "--profile", "paper", "--out", str(out)]
+    assert main([*argv, "--set", "gvo.n_actions=200"]) == 0
+    assert "profile     paper --set gvo.n_actions=200" in capsys.readouterr().out
+    result = json.loads((out / "result.json").read_text())
+    assert result["profile"] == "paper" and result["overrides"] == ["gvo.n_actions=200"]

@@ -583,3 +583,117 @@ def test_no_action_clear_keeps_the_most_time_in_hand_to_brake():
     best = np.flatnonzero(steps == steps.max())
     cost = (d.actions[best, 0] - 0.1) ** 2 + GP.w_w * d.actions[best, 1] ** 2
     np.testing.assert_allclose(d.command, d.actions[best[np.argmin(cost)]])
+
+
+# --- the paper's stages and the switches of the additions ------------------------------------
+
+
+def test_turn_away_off_takes_the_papers_nearest_action():
+    """With ``turn_away`` off, the wall's end case takes the accepted action nearest u* (the
+    paper's rule; computed here from the verdicts with the weights 1 and 0.3)."""
+    end = 0.29 * np.array([np.cos(np.pi / 3), np.sin(np.pi / 3)])
+    left = line(end, end + 1.5 * np.array([np.cos(np.deg2rad(41)), np.sin(np.deg2rad(41))]))
+    d = gvo_decide(
+        ORIGIN, np.array([0.8, 0.1]), left, *NO_TRACKS, dc.replace(GP, turn_away=False), PL,
+        velocity=np.zeros(2), acceleration_window=0.3,
+    )  # fmt: skip
+    cost = (d.actions[:, 0] - 0.8) ** 2 + 0.3 * (d.actions[:, 1] - 0.1) ** 2
+    nearest = np.argmin(np.where(d.accepted, cost, np.inf))
+    assert "turn away" not in d.reason
+    np.testing.assert_array_equal(d.command, d.actions[nearest])
+    assert d.command[1] > 0.0  # toward the wall, as the paper's rule does
+
+
+def test_with_every_fallback_off_no_safe_action_is_the_longest_lasting_or_a_stop():
+    """Algorithm 3's last lines, by hand from the verdicts: no action accepted -> the one with
+    the largest t_min (ties to the nearest u*); a stop where that t_min < t_c_th."""
+    off = dc.replace(GP, turn_away=False, brake_aware_fallback=False, contact_fallback=False)
+    th = derived_thresholds(off, PL)
+    # A person walking at the robot head-on, 1.2 m away: nothing the box holds avoids them.
+    tracks = people([1.2, 0.0, -1.0, 0.0])
+    d = gvo_decide(ORIGIN, np.array([0.8, 0.0]), np.zeros((0, 2)), *tracks, off, PL)
+    assert not d.accepted.any()
+    longest = d.t_min >= d.t_min.max() - 1e-9
+    cost = (d.actions[:, 0] - 0.8) ** 2 + 0.3 * d.actions[:, 1] ** 2
+    k = np.flatnonzero(longest)[np.argmin(cost[longest])]
+    if d.t_min[k] < th.t_c_th:
+        assert d.mode == "stop" and np.all(d.command == 0.0)
+    else:
+        assert d.mode == "avoid" and d.reason == "no safe action: the longest-lasting one"
+        np.testing.assert_array_equal(d.command, d.actions[k])
+    # Nearer, so that every action collides within t_c_th: a stop.
+    near = people([0.62, 0.0, -1.5, 0.0])
+    d = gvo_decide(ORIGIN, np.array([0.8, 0.0]), np.zeros((0, 2)), *near, off, PL)
+    assert d.t_min.max() < th.t_c_th and d.mode == "stop"
+
+
+def test_trailing_reach_switch_off_is_the_papers_margin():
+    """``trailing_reach`` off gives the same verdicts as a zero reaction time and the
+    reference behind a walker walking away is accepted at speed; on, it is not."""
+    walker = people([1.0, 0.0, 0.6, 0.0])
+    args = (ORIGIN, np.array([1.0, 0.0]), np.zeros((0, 2)), *walker)
+    on = gvo_decide(*args, GP, PL, track_moving=np.array([True]))
+    off = gvo_decide(
+        *args, dc.replace(GP, trailing_reach=False), PL, track_moving=np.array([True])
+    )
+    zero = gvo_decide(*args, dc.replace(GP, reaction_time=0.0), PL, track_moving=np.array([True]))
+    np.testing.assert_array_equal(off.accepted, zero.accepted)
+    assert off.accepted.sum() > on.accepted.sum()
+
+
+def test_path_static_range_shrinks_dis_sta_to_what_the_cruise_speed_reaches():
+    """dis_sta = v t_s_th + robot radius + static margin with v = v_max (1.6 m/s) without a
+    path; with ``path_static_range`` and a path followed at 0.8 m/s, v = 0.8: by hand,
+    t_s_th = 1.5 x 1.6 / 2 = 1.2 s, so 2.147 m and 1.187 m."""
+    on = dc.replace(GP, path_static_range=True)
+    assert derived_thresholds(on, PL).dis_sta == pytest.approx(1.6 * 1.2 + 0.177 + 0.05)
+    assert derived_thresholds(on, PL, 0.8).dis_sta == pytest.approx(0.8 * 1.2 + 0.177 + 0.05)
+    assert derived_thresholds(GP, PL, 0.8).dis_sta == pytest.approx(1.6 * 1.2 + 0.177 + 0.05)
+    # A wall 1.5 m ahead: inside the full range (u* is checked against it: not "follow"),
+    # outside the shrunk one (ignored: "follow").
+    wall = line([1.5, -2.0], [1.5, 2.0])
+    u = np.array([0.8, 0.0])
+    assert gvo_decide(ORIGIN, u, wall, *NO_TRACKS, on, PL).mode == "avoid"
+    assert gvo_decide(ORIGIN, u, wall, *NO_TRACKS, on, PL, cruise_speed=0.8).mode == "follow"
+
+
+def _selector_inputs(dut, context, u_star, tracks):
+    dut.GetInputPort("reference_action").FixValue(context, u_star)
+    dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
+    dut.GetInputPort("robot_velocity").FixValue(context, u_star)
+    dut.GetInputPort("static_points").FixValue(context, np.zeros((0, 2)))
+    dut.GetInputPort("tracks").FixValue(context, tracks)
+
+
+def test_system_stale_stop_switch():
+    """Tracks 1 s old (no scans): the default stops ("perception stale"); with ``stale_stop``
+    off the GVO decides on the last tracks (none here: u* passes through)."""
+    stale = dc.replace(Tracks.empty(), t=0.0)
+    u_star = np.array([0.5, 0.0])
+    for params, mode in ((GP, "stop"), (dc.replace(GP, stale_stop=False), "follow")):
+        dut = GVOSelector(params, PL, 1.0 / 15.0)
+        context = dut.CreateDefaultContext()
+        _selector_inputs(dut, context, u_star, stale)
+        Simulator(dut, context).AdvanceTo(1.0)
+        diag = dut.GetOutputPort("diagnostics").Eval(context)
+        assert diag.mode == mode, (params.stale_stop, diag.reason)
+        if mode == "stop":
+            assert diag.reason.startswith("perception stale")
+
+
+def test_system_static_map_switch_ignores_the_map():
+    """The mapped wall of test_system_avoids_a_mapped_wall_the_scan_cannot_see, with
+    ``static_map`` off: the hard left turn into it is followed (the paper's scan-only GVO)."""
+    from drake_nav.messages import StaticMap
+
+    log_odds = np.zeros((100, 100))
+    log_odds[59, 30:70] = 3.0
+    wall_map = StaticMap(np.array([-2.5, -2.5]), 0.05, log_odds, 0.5, t=1.0)
+    u_star = np.array([0.8, 2.0])
+    dut = GVOSelector(dc.replace(GP, static_map=False), PL, 1.0 / 15.0)
+    context = dut.CreateDefaultContext()
+    _selector_inputs(dut, context, u_star, Tracks.empty())
+    dut.GetInputPort("static_map").FixValue(context, wall_map)
+    Simulator(dut, context).AdvanceTo(0.01)
+    assert dut.GetOutputPort("diagnostics").Eval(context).mode == "follow"
+    np.testing.assert_allclose(dut.GetOutputPort("command").Eval(context), u_star)

@@ -1,5 +1,7 @@
 """Perception cores on synthetic data: points, circle fit, map clearing, the tracker."""
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
 
@@ -361,3 +363,59 @@ def test_reacquire_pairs_only_within_reach():
     assert pairs == [(0, 0)]  # 0.15 m is within 0.167 m + 3 sigma; 0.4 m is not
     assert lost.tolist() == [1] and new.tolist() == [1]
     assert reacquire(state, np.array([], np.int64), np.array([0]), z, R, np.full(2, 1.0))[0] == []
+
+
+@pytest.mark.parametrize(
+    "switches,kept",
+    [
+        ({}, True),
+        ({"maneuver": False}, True),
+        ({"reacquire": False}, True),
+        ({"maneuver": False, "reacquire": False}, False),
+    ],
+)
+def test_the_track_kept_through_a_set_off_needs_one_of_the_two_additions(switches, kept):
+    """A standing person who sets off at 1-1.5 m/s keeps its id with the maneuver step or the
+    re-acquisition (each alone suffices here); with both off (the paper's plain filter) the
+    step leaves the gate and a new track starts."""
+    params = dc.replace(P, **switches)
+    for speed, lag in ((1.0, 1.0), (1.5, 1.0)):
+        for seed in range(4):
+            rng = np.random.default_rng(seed)
+            state, ids = TrackState.empty(0.0), set()
+            for k, zs in enumerate(standing_then_walking(speed, lag)):
+                z = np.array(zs, float) + 0.01 * rng.standard_normal((1, 2))
+                state = tracker_step(state, k * DT, z, R[None], params)
+                if k >= 40:
+                    ids |= {int(i) for i in state.ids}
+            assert (ids == {1}) == kept, (switches, speed, seed, ids)
+
+
+def test_without_the_additions_a_step_is_the_plain_kalman_filter():
+    """maneuver and reacquire off: one confirmed track and a fix inside the gate give
+    filterpy's KalmanFilter predict/update with the white-acceleration Q written out by hand."""
+    from filterpy.kalman import KalmanFilter
+
+    params = dc.replace(P, maneuver=False, reacquire=False)
+    x0 = np.array([1.0, 2.0, 0.5, -0.2])
+    P0 = np.diag([0.01, 0.01, 0.04, 0.04])
+    state = TrackState(
+        ids=np.array([1]), x=x0[None], P=P0[None], ages=np.ones(1), hits=np.array([10]),
+        misses=np.zeros(1, np.int64), moving=np.ones(1, bool), t=1.0,
+    )  # fmt: skip
+    dt, z = 0.1, np.array([1.06, 1.97])
+    out = tracker_step(state, 1.0 + dt, z[None], R[None], params)
+    kf = KalmanFilter(dim_x=4, dim_z=2)
+    kf.x, kf.P = x0.copy(), P0.copy()
+    kf.F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], float)
+    q = params.accel_noise_std**2
+    block = q * np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+    kf.Q = np.zeros((4, 4))
+    kf.Q[np.ix_([0, 2], [0, 2])] = block
+    kf.Q[np.ix_([1, 3], [1, 3])] = block
+    kf.H, kf.R = np.array([[1, 0, 0, 0], [0, 1, 0, 0]], float), R.copy()
+    kf.predict()
+    kf.update(z)
+    assert out.ids.tolist() == [1]
+    np.testing.assert_allclose(out.x[0], kf.x, atol=1e-12)
+    np.testing.assert_allclose(out.P[0], kf.P, atol=1e-12)

@@ -1,38 +1,36 @@
 """Generalized velocity obstacles for the differential-drive robot (paper Algorithm 3, eq. 7-8).
 
-Pure numpy/scipy, vectorised over actions x times x obstacles. One decision
-(:func:`gvo_decide`):
+Pure numpy/scipy, vectorised over actions x times x obstacles. One decision,
+:func:`gvo_decide`, reads as Algorithm 3 followed by its named fallbacks:
+
+Algorithm 3 (:func:`evaluate_actions`, then :func:`paper_choice`):
 
 1. :func:`derived_thresholds` — the time windows and distances from the platform's limits;
 2. :func:`sample_actions` — a deterministic grid of ``(v, w)`` over ``v in [v_min, v_max]``,
-   ``|w| <= w_max`` (optionally the acceleration window around the current velocity), plus
-   the reference action u* and ``(0, 0)``;
+   ``|w| <= w_max``, plus the reference action u* and ``(0, 0)``;
 3. robot poses along each action's arc at steps dt (eq. 7-8, exact straight line for w -> 0;
    :func:`drake_nav.algorithms.kinematics.arc_poses`);
 4. :func:`static_distances` — D_s(t): distance from the robot's centre to the static points
-   within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``); a robot
-   already inside the static margin gets a fan of slow escape arcs, and the slow actions that
-   never come closer and end out of the margin are not violations (beyond the paper; where
-   none does and the obstacle is on one side, turns in place are the escape);
+   within dis_sta, for t < t_s_th, through a local distance grid (``scipy.ndimage``);
+   violated where D_s < robot radius (+ ``static_margin``);
 5. :func:`person_density` — f_d(t) = exp(-1/2 delta^T Sigma(t)^-1 delta) for each track, with
    mean ``mu_p + mu_v t`` and the paper's ``Sigma(t) = Sigma_p + t^2 Sigma_v`` (or the full
    constant-velocity propagation with the cross-covariance), delta the robot-person offset
-   shortened by both radii and ``person_margin`` (zero when they overlap: f_d = 1 at contact,
-   or closer than the margin; optional time headways, beyond the paper, widen the reach with
-   the action's speed, toward every track or the ones that stand free; and, by default,
-   toward the walkers the robot trails, :func:`trailing_reach`: the ground one who turns back
-   closes while the robot reacts and brakes to rest);
-6. :func:`first_violation` — t_min(u): the earliest time D_s < robot radius + margin or
-   f_d > p_th (the horizon if never);
-7. the choice: the accepted action nearest u* in the weighted 2-norm (beyond the paper: if
-   that one stands beside an obstacle ahead on one side while u* moves on, the nearest one
-   turning away from it); if none, the rejected action with the largest t_min (the nearest
-   u* among the ties) — beyond the paper, where that one leaves less than t_c_th to brake
-   to rest before its first violation (t_min - v / a_max), the one with the most such time
-   in hand (the brake-aware fallback) — or, when even that t_min < t_c_th, beyond the paper
-   the action nearest u*, no faster than the robot goes, that keeps the static margin and
-   comes within FALLBACK_MARGIN of no person over the horizon (the contact fallback), else a
-   stop.
+   shortened by both radii (and ``person_margin``): f_d = 1 at contact; violated where
+   f_d > p_th within t_d_th;
+6. :func:`first_violation` — t_min(u): the earliest violation (the horizon if never);
+7. :func:`paper_choice` — the accepted action nearest u* in the weighted 2-norm, else the
+   rejected one with the largest t_min; the robot stops where that t_min < t_c_th.
+
+Additions, each a :class:`~drake_nav.params.GVOParams` switch (all off in the paper
+profile, :mod:`drake_nav.profiles`), acting in the evaluation: the acceleration window (the
+box sampled), the escape from inside the static margin (``escape_speed``: a fan of slow arcs,
+and turns in place away from one-sided obstacles), ``person_margin``, the time headways and
+the trailing reach (:func:`trailing_reach`); and after the paper's choice, in the order of
+:data:`FALLBACKS`: :func:`turn_away`, :func:`brake_aware_fallback`, :func:`contact_fallback`.
+The system (:class:`drake_nav.systems.gvo.GVOSelector`) adds the static map's cells
+(``static_map``), the stale-perception stop (``stale_stop``) and the shrunk static range
+along a planned path (``path_static_range``).
 
 ``p_th`` maps to a Mahalanobis radius: ``f_d > p_th`` exactly when
 ``delta^T Sigma^-1 delta < -2 ln p_th`` (p_th = 0.1: 2.15 standard deviations).
@@ -50,20 +48,29 @@ from drake_nav.algorithms.kinematics import arc_poses
 __all__ = [
     "ATTACHED_GAP",
     "ESCAPE_FAN",
+    "FALLBACKS",
+    "Choice",
+    "Evaluation",
     "GVODecision",
     "StaticDistanceField",
     "Thresholds",
+    "acceleration_box",
     "action_box",
+    "brake_aware_fallback",
+    "contact_fallback",
     "derived_thresholds",
+    "evaluate_actions",
     "first_violation",
     "free_standing",
     "gvo_decide",
+    "paper_choice",
     "person_density",
     "person_mahalanobis2",
     "sample_actions",
     "static_distances",
     "trailing",
     "trailing_reach",
+    "turn_away",
 ]
 
 
@@ -97,7 +104,7 @@ class Thresholds:
     dis_sta: float
 
 
-def derived_thresholds(params, platform) -> Thresholds:
+def derived_thresholds(params, platform, cruise_speed: float | None = None) -> Thresholds:
     """Thresholds left at None derived from the platform's limits (the paper: "all the
     thresholds in this model depend on the kinematic constraints of the robot").
 
@@ -105,16 +112,22 @@ def derived_thresholds(params, platform) -> Thresholds:
     t_s_th = 1.5 t_stop (static obstacles: a little more than braking needs);
     t_d_th = t_s_th + 1.5 s (people move: look further ahead);
     t_c_th = 0.5 t_stop (if every action collides sooner than half the braking time, stop);
-    dis_sta = v_max t_s_th + robot radius + static margin (nothing farther can be reached).
+    dis_sta = v_max t_s_th + robot radius + static margin (nothing farther can be reached);
+    with ``params.path_static_range`` and a planned path followed at ``cruise_speed`` (m/s),
+    cruise_speed t_s_th + robot radius + static margin (the paper: "provided with a reference
+    path, the range of static obstacles considered can be suppressed").
     """
     t_stop = platform.v_max / platform.a_max
     t_s = params.t_s_th if params.t_s_th is not None else 1.5 * t_stop
     t_d = params.t_d_th if params.t_d_th is not None else t_s + 1.5
     t_c = params.t_c_th if params.t_c_th is not None else 0.5 * t_stop
+    reach_speed = platform.v_max
+    if params.path_static_range and cruise_speed is not None:
+        reach_speed = min(float(cruise_speed), platform.v_max)
     dis = (
         params.dis_sta
         if params.dis_sta is not None
-        else platform.v_max * t_s + platform.robot_radius + params.static_margin
+        else reach_speed * t_s + platform.robot_radius + params.static_margin
     )
     return Thresholds(float(t_s), float(t_d), float(min(t_c, 0.99 * t_d)), float(dis))
 
@@ -432,6 +445,309 @@ class GVODecision:
     chosen_t_min: float
 
 
+@dc.dataclass(frozen=True)
+class Evaluation:
+    """Algorithm 3's verdict on every sampled action (its lines 1-22), and what the choice
+    and its fallbacks read.
+
+    Attributes:
+        th: the resolved thresholds.
+        actions: (A, 2) the sampled (v, w), u* first.
+        times: (K,) s, the prediction steps; xy: (A, K, 2) m, the robot along each arc.
+        people_window: (K,) bool, the steps within t_d_th.
+        bad_s: (A, K) bool, the static violations (after the escape, if on).
+        t_min: (A,) s, the first violation (the horizon if none); accepted: (A,) bool.
+        escape: (A,) bool, the actions the escape admitted (all False when off or outside).
+        near_people: u*'s arc comes within p_th / 10 of a person's density.
+        d_ref: (K_s,) m, D_s along u*'s arc within t_s_th.
+        d_here: m, the robot's distance to static points now; limit: m, radius + margin.
+        to_ref: (A,) the weighted squared 2-norm to u*.
+        points: (N, 2) the static points; means, covs, radii: the tracks.
+    """
+
+    th: Thresholds
+    actions: np.ndarray
+    times: np.ndarray
+    xy: np.ndarray
+    people_window: np.ndarray
+    bad_s: np.ndarray
+    t_min: np.ndarray
+    accepted: np.ndarray
+    escape: np.ndarray
+    near_people: bool
+    d_ref: np.ndarray
+    d_here: float
+    limit: float
+    to_ref: np.ndarray
+    points: np.ndarray
+    means: np.ndarray
+    covs: np.ndarray
+    radii: np.ndarray
+
+
+@dc.dataclass(frozen=True)
+class Choice:
+    """A chosen action: its index, the rule that chose it and why (for the diagnostics).
+
+    ``rule``: ``follow`` (u* itself, nothing near), ``nearest`` (the accepted action nearest
+    u*), ``longest`` (no action accepted: the paper's longest-lasting, or a fallback's
+    replacement, still subject to the paper's stop) or ``fallback`` (a fallback's action that
+    is not stopped).
+    """
+
+    k: int
+    rule: str
+    reason: str = ""
+
+
+def acceleration_box(platform, velocity, acceleration_window):
+    """((v_lo, v_hi), (w_lo, w_hi)) the acceleration limits reach from ``velocity`` in
+    ``acceleration_window`` s, or None (the whole box) without a window or velocity."""
+    if acceleration_window is None or velocity is None or not np.all(np.isfinite(velocity)):
+        return None
+    dv, dw = platform.a_max * acceleration_window, platform.alpha_max * acceleration_window
+    return (
+        (max(platform.v_min, velocity[0] - dv), min(platform.v_max, velocity[0] + dv)),
+        (max(-platform.w_max, velocity[1] - dw), min(platform.w_max, velocity[1] + dw)),
+    )
+
+
+def _escape_fan(actions, platform, window, params) -> np.ndarray:
+    """The actions with the escape's fan added: slow arcs at escape_speed across the window's
+    yaw rates, and turns in place where the window allows standing."""
+    (v_lo, v_hi), (w_lo, w_hi) = action_box(platform, window)
+    v_esc = min(params.escape_speed, v_hi)
+    w_fan = np.linspace(w_lo, w_hi, ESCAPE_FAN)
+    if v_esc > max(v_lo, 0.0):
+        actions = np.vstack([actions, np.column_stack([np.full(ESCAPE_FAN, v_esc), w_fan])])
+    if v_lo <= 0.0:
+        actions = np.vstack([actions, np.column_stack([np.zeros(ESCAPE_FAN), w_fan])])
+    return actions
+
+
+def _escape(pose, actions, d_s, d_here, limit, pts, params) -> np.ndarray:
+    """(A,) bool: the actions that escape from inside the static margin (beyond the paper).
+
+    Already inside the margin (noisy or newly mapped points came to a robot beside a wall)
+    every action, standing still too, violates at once, and stopping would freeze the robot
+    for good. Actions no faster than escape_speed that never come closer than now and are out
+    of the margin by the end of the window are not static violations: slow, because inside
+    the margin the distance grid's half-cell slack is used up; out by the end, because one
+    allowed to slide along the margin grazed blocks. Where none does and the points near lie
+    on one side, turns in place (at least TURN_IN_PLACE_MIN) away from them: a turn in place
+    moves no part of the round robot, and it may face the robot to the way out; toward the
+    points it opens no forward arc (a robot swung to and fro beside a wall that way).
+    """
+    escape = (
+        (actions[:, 0] <= params.escape_speed + 1e-9)
+        & np.all(d_s >= d_here, axis=1)
+        & (d_s[:, -1] >= limit)
+    )
+    here = np.asarray(pose[:2], float)
+    side = None if escape.any() else _one_sided(pts - here, d_here + TURN_AWAY_RANGE)
+    if side is not None:
+        # Points on the left of the heading (cross product >= 0): turn right.
+        yaw = float(pose[2])
+        away = -1.0 if math.cos(yaw) * side[1] - math.sin(yaw) * side[0] >= 0.0 else 1.0
+        escape |= (
+            (np.abs(actions[:, 0]) <= 1e-9)
+            & (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
+            & np.all(d_s >= d_here, axis=1)
+        )
+    return escape
+
+
+def evaluate_actions(
+    pose: np.ndarray,
+    u_star: np.ndarray,
+    pts: np.ndarray,
+    means: np.ndarray,
+    covs: np.ndarray,
+    radii: np.ndarray,
+    params,
+    platform,
+    velocity: np.ndarray | None = None,
+    acceleration_window: float | None = None,
+    track_moving: np.ndarray | None = None,
+    cruise_speed: float | None = None,
+) -> Evaluation:
+    """Algorithm 3, lines 1-22: sample the actions, predict each arc (eq. 7-8), reject those
+    that come within the robot's radius (+ static_margin) of a static point within t_s_th or
+    where a person's density exceeds p_th within t_d_th, and record each one's t_min.
+
+    The additions that act here, each off in the paper profile: the acceleration window (the
+    box sampled), the escape (``escape_speed``: a fan of slow arcs, and escape verdicts, when
+    the robot is already inside the static margin), ``person_margin``, the time headways and
+    the trailing reach (each widens the person reach).
+    """
+    th = derived_thresholds(params, platform, cruise_speed)
+    horizon = max(th.t_s_th, th.t_d_th)
+    times = np.arange(1, int(np.ceil(horizon / params.dt)) + 1) * params.dt
+    window = acceleration_box(platform, velocity, acceleration_window)
+    actions = sample_actions(u_star, platform, params.n_actions, window)
+    here = np.asarray(pose[:2], float)
+    limit = platform.robot_radius + params.static_margin
+    field = StaticDistanceField(pts, here, th.dis_sta)
+    d_here = float(field(here[None])[0])
+    inside = d_here < limit and params.escape_speed is not None
+    if inside:
+        actions = _escape_fan(actions, platform, window, params)
+    poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
+    xy = poses[..., :2]  # (A, K, 2)
+    # Static obstacles within t_s_th: D_s(t) < robot radius (+ static_margin).
+    static_window = times <= th.t_s_th + 1e-9
+    d_s = field(xy[:, static_window])
+    bad_s = np.zeros(xy.shape[:2], bool)
+    bad_s[:, static_window] = d_s < limit
+    escape = np.zeros(len(actions), bool)
+    if inside:
+        escape = _escape(pose, actions, d_s, d_here, limit, pts, params)
+        bad_s[escape] = False
+    # People within t_d_th: f_d(t) > p_th, i.e. m^2 < -2 ln p_th (no exponentials needed).
+    people_window = times <= th.t_d_th + 1e-9
+    bad_d = np.zeros(xy.shape[:2], bool)
+    near_people = False
+    if len(means):
+        trail = None
+        if params.trailing_reach:
+            trail = trailing_reach(actions[:, 0], pose, means, track_moving, params, platform)
+        m2 = person_mahalanobis2(
+            xy[:, people_window],
+            times[people_window],
+            means,
+            covs,
+            radii + params.person_margin,
+            platform.robot_radius,
+            params.full_propagation,
+            _sum_reach(
+                _headway_reach(actions[:, 0], means, radii, track_moving, pts, params), trail
+            ),
+        )
+        bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
+        near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
+    violated = bad_s | bad_d
+    wv, ww = params.w_v, params.w_w
+    to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
+    return Evaluation(
+        th=th,
+        actions=actions,
+        times=times,
+        xy=xy,
+        people_window=people_window,
+        bad_s=bad_s,
+        t_min=first_violation(violated, times, horizon),
+        accepted=~violated.any(axis=1),
+        escape=escape,
+        near_people=near_people,
+        d_ref=d_s[0],
+        d_here=d_here,
+        limit=limit,
+        to_ref=to_ref,
+        points=pts,
+        means=means,
+        covs=covs,
+        radii=radii,
+    )
+
+
+def paper_choice(ev: Evaluation) -> Choice:
+    """Algorithm 3, lines 23-26: the accepted action nearest u* in the weighted 2-norm
+    (``follow`` when that is u* itself and nothing is near its arc: no static point within
+    half dis_sta, no person's density above p_th / 10), else the rejected action with the
+    largest t_min (among the ties, t_min being a multiple of dt, the one nearest u*)."""
+    d_ref = ev.d_ref
+    static_far = (
+        len(ev.points) == 0 or np.all(np.isinf(d_ref)) or np.min(d_ref) > ev.th.dis_sta / 2
+    )
+    if ev.accepted[0] and not ev.near_people and static_far:
+        return Choice(0, "follow")
+    if ev.accepted.any():
+        cost = np.where(ev.accepted, ev.to_ref, np.inf)
+        k = int(np.argmin(cost))
+        reason = (
+            f"escape: {ev.d_here:.2f} m from static points, inside the {ev.limit:.2f} m margin"
+            if ev.escape[k]
+            else ""
+        )
+        return Choice(k, "nearest", reason)
+    longest = ev.t_min >= ev.t_min.max() - 1e-9
+    k = int(np.flatnonzero(longest)[np.argmin(ev.to_ref[longest])])
+    return Choice(k, "longest", "no safe action: the longest-lasting one")
+
+
+# ---- Beyond the paper: the fallbacks, tried in this order, each with its GVOParams switch ----
+
+
+def turn_away(ev: Evaluation, choice: Choice, pose, u_star, params, platform, velocity):
+    """``turn_away``: where the accepted action nearest u* stands beside an obstacle ahead on
+    one side while u* moves on, the nearest one turning away from it (:func:`_turn_away`)."""
+    if choice.rule != "nearest":
+        return None
+    cost = np.where(ev.accepted, ev.to_ref, np.inf)
+    turn = _turn_away(
+        pose, u_star, ev.actions, ev.accepted, cost, choice.k, ev.points, ev.d_here, ev.limit
+    )
+    return None if turn is None else Choice(turn[0], "nearest", turn[1])
+
+
+def brake_aware_fallback(ev: Evaluation, choice: Choice, pose, u_star, params, platform, velocity):
+    """``brake_aware_fallback``: where the longest-lasting action leaves less than t_c_th to
+    brake to rest from its speed (t_min - v / a_max) before its first violation, the one with
+    the most such time in hand (in whole steps dt; among the ties the nearest u*)."""
+    if choice.rule != "longest":
+        return None
+    brake = np.maximum(ev.actions[:, 0], 0.0) / platform.a_max
+    if ev.t_min[choice.k] - brake[choice.k] >= ev.th.t_c_th:
+        return None
+    in_hand = np.floor((ev.t_min - brake) / params.dt + 1e-9) * params.dt
+    most = in_hand >= in_hand.max() - 1e-9
+    k = int(np.flatnonzero(most)[np.argmin(ev.to_ref[most])])
+    return Choice(k, "longest", "no safe action: the one with the most time in hand to brake")
+
+
+def contact_fallback(ev: Evaluation, choice: Choice, pose, u_star, params, platform, velocity):
+    """``contact_fallback``: where the stop is due (no action accepted, the chosen t_min <
+    t_c_th) and people are near, the action nearest u*, no faster than the robot goes now,
+    that keeps the static margin and comes within FALLBACK_MARGIN of no person (instead of
+    person_margin; no headway) over the horizon: the robot brakes over v / a_max, and a
+    walker whose line it is crossing walks into its side."""
+    if choice.rule != "longest" or ev.t_min[choice.k] >= ev.th.t_c_th or len(ev.means) == 0:
+        return None
+    m2_touch = person_mahalanobis2(
+        ev.xy[:, ev.people_window],
+        ev.times[ev.people_window],
+        ev.means,
+        ev.covs,
+        ev.radii + FALLBACK_MARGIN,
+        platform.robot_radius,
+        params.full_propagation,
+    )
+    clear = ~ev.bad_s.any(axis=1) & ~np.any(m2_touch < -2.0 * np.log(params.p_th), axis=(1, 2))
+    if velocity is not None and np.isfinite(velocity[0]):
+        # Never faster than now: a person who has just set off is tracked slower than they
+        # walk, and speeding up to pass in front of them on that estimate turned an emergency
+        # into a collision at speed.
+        clear &= ev.actions[:, 0] <= max(float(velocity[0]), 0.0) + 1e-9
+    if not clear.any():
+        return None
+    j = int(np.flatnonzero(clear)[np.argmin(ev.to_ref[clear])])
+    return Choice(
+        j,
+        "fallback",
+        f"every action breaks a margin within {ev.t_min[choice.k]:.2f} s; one touching no one"
+        f" (within {FALLBACK_MARGIN:.2f} m)",
+    )
+
+
+#: The fallbacks after the paper's choice, in order: (GVOParams switch, function). Each may
+#: replace the choice so far; the paper's stop rule is applied after them.
+FALLBACKS = (
+    ("turn_away", turn_away),
+    ("brake_aware_fallback", brake_aware_fallback),
+    ("contact_fallback", contact_fallback),
+)
+
+
 def gvo_decide(
     pose: np.ndarray,
     u_star: np.ndarray,
@@ -444,23 +760,29 @@ def gvo_decide(
     velocity: np.ndarray | None = None,
     acceleration_window: float | None = None,
     track_moving: np.ndarray | None = None,
+    cruise_speed: float | None = None,
 ) -> GVODecision:
-    """Algorithm 3 for one control step (see the module docstring).
+    """Algorithm 3 for one control step: :func:`evaluate_actions` (lines 1-22),
+    :func:`paper_choice` (lines 23-26), the switched-on :data:`FALLBACKS` in order, then the
+    paper's stop (lines 27-28: the robot stops where the chosen t_min < t_c_th).
 
     Args:
-        pose: [x, y, yaw] (odometry).
-        u_star: the reference action [v, w] (the follower's).
-        static_points: (N, 2) this scan's static returns (world).
+        pose: [x (m), y (m), yaw (rad)] (odometry).
+        u_star: the reference action [v (m/s), w (rad/s)] (the follower's).
+        static_points: (N, 2) m, this scan's static returns (world).
         track_means, track_covs, track_radii: the confirmed tracks (T, 4), (T, 4, 4), (T,).
-        params: GVOParams (n_actions, dt, thresholds, p_th, margins, weights).
+        params: GVOParams (n_actions, dt, thresholds, p_th, margins, weights, switches).
         platform: PlatformParams.
-        velocity: the current [v, w], for the acceleration window.
+        velocity: the current [v (m/s), w (rad/s)], for the acceleration window and the
+            contact fallback.
         acceleration_window: s; if set, actions are limited to what the platform's
             acceleration limits reach from ``velocity`` in that time.
         track_moving: (T,) bool, the tracks that walk; the others stand, and those standing
             free (:func:`free_standing`) get ``params.standing_headway``, the walking ones
             the robot trails the trailing reach (:func:`trailing_reach`; None: every track
             faster than CREEP_SPEED walks).
+        cruise_speed: m/s, the follower's cruise speed where a planned path is followed
+            (for ``params.path_static_range``; None: no path).
     """
     empty = np.zeros((0, 2))
 
@@ -479,184 +801,46 @@ def gvo_decide(
     covs = np.asarray(track_covs, float).reshape(-1, 4, 4)
     if not (np.all(np.isfinite(means)) and np.all(np.isfinite(covs))):
         return invalid("non-finite tracks")
-    th = derived_thresholds(params, platform)
-    horizon = max(th.t_s_th, th.t_d_th)
-    times = np.arange(1, int(np.ceil(horizon / params.dt)) + 1) * params.dt
-    window = None
-    if acceleration_window is not None and velocity is not None and np.all(np.isfinite(velocity)):
-        dv, dw = platform.a_max * acceleration_window, platform.alpha_max * acceleration_window
-        window = (
-            (max(platform.v_min, velocity[0] - dv), min(platform.v_max, velocity[0] + dv)),
-            (max(-platform.w_max, velocity[1] - dw), min(platform.w_max, velocity[1] + dw)),
-        )
-    actions = sample_actions(u_star, platform, params.n_actions, window)
-    here = np.asarray(pose[:2], float)
-    limit = platform.robot_radius + params.static_margin
-    field = StaticDistanceField(pts, here, th.dis_sta)
-    d_here = float(field(here[None])[0])
-    inside = d_here < limit and params.escape_speed is not None
-    if inside:
-        # Inside the static margin: add a fan of slow arcs to escape along (below).
-        (v_lo, v_hi), (w_lo, w_hi) = action_box(platform, window)
-        v_esc = min(params.escape_speed, v_hi)
-        w_fan = np.linspace(w_lo, w_hi, ESCAPE_FAN)
-        if v_esc > max(v_lo, 0.0):
-            actions = np.vstack([actions, np.column_stack([np.full(ESCAPE_FAN, v_esc), w_fan])])
-        if v_lo <= 0.0:  # and turns in place, where the window allows standing
-            actions = np.vstack([actions, np.column_stack([np.zeros(ESCAPE_FAN), w_fan])])
-    poses = arc_poses(np.asarray(pose, float), actions[:, :1], actions[:, 1:], times[None, :])
-    xy = poses[..., :2]  # (A, K, 2)
-    # Static obstacles within t_s_th.
-    static_window = times <= th.t_s_th + 1e-9
-    d_s = field(xy[:, static_window])
-    bad_s = np.zeros(xy.shape[:2], bool)
-    bad_s[:, static_window] = d_s < limit
-    if inside:
-        # Already inside the margin (noisy or newly mapped points came to a robot beside a
-        # wall): every action, standing still too, violates at once, and stopping would
-        # freeze the robot for good. Escape (step 6, beyond the paper): actions no faster
-        # than escape_speed that never come closer than now and are out of the margin by
-        # the end of the window are not static violations. Slow, because inside the margin
-        # the distance grid's half-cell slack is used up (an escape at any speed swept a
-        # robot into a block's corner at 0.9 m/s); out by the end, because an escape that may
-        # slide along the margin grazed blocks (at 0.08 m/s).
-        escape = (
-            (actions[:, 0] <= params.escape_speed + 1e-9)
-            & np.all(d_s >= d_here, axis=1)
-            & (d_s[:, -1] >= limit)
-        )
-        # A turn in place moves no part of the round robot: not worse than now, and it may
-        # face the robot to the way out (one that faced a wall it had stopped against had no
-        # escape: every arc ahead came closer, and standing violates). A last resort (no arc
-        # escapes), only where the points near it lie on one side (boxed in, turning leads
-        # nowhere), and only away from them: turning toward them opens no forward arc, and a
-        # robot that took the turn nearest u* toward them, then (back outside the margin on
-        # the next scan) the turn back, swung to and fro beside a wall for 35 s (scene3 seed 7).
-        side = None if escape.any() else _one_sided(pts - here, d_here + TURN_AWAY_RANGE)
-        if side is not None:
-            # Points on the left of the heading (cross product >= 0): turn right.
-            yaw = float(pose[2])
-            away = -1.0 if math.cos(yaw) * side[1] - math.sin(yaw) * side[0] >= 0.0 else 1.0
-            escape |= (
-                (np.abs(actions[:, 0]) <= 1e-9)
-                & (away * actions[:, 1] >= TURN_IN_PLACE_MIN)
-                & np.all(d_s >= d_here, axis=1)
-            )
-        bad_s[escape] = False
-    else:
-        escape = np.zeros(len(actions), bool)
     radii = np.asarray(track_radii, float)
-    # People within t_d_th.
-    people_window = times <= th.t_d_th + 1e-9
-    bad_d = np.zeros(xy.shape[:2], bool)
-    near_people = False
-    if len(means):
-        # f_d > p_th exactly when m^2 < -2 ln p_th: no exponentials needed.
-        m2 = person_mahalanobis2(
-            xy[:, people_window],
-            times[people_window],
-            means,
-            covs,
-            radii + params.person_margin,
-            platform.robot_radius,
-            params.full_propagation,
-            _sum_reach(
-                _headway_reach(actions[:, 0], means, radii, track_moving, pts, params),
-                trailing_reach(actions[:, 0], pose, means, track_moving, params, platform),
-            ),
+    ev = evaluate_actions(
+        pose,
+        u_star,
+        pts,
+        means,
+        covs,
+        radii,
+        params,
+        platform,
+        velocity,
+        acceleration_window,
+        track_moving,
+        cruise_speed,
+    )
+    choice = paper_choice(ev)
+    if choice.rule == "follow":
+        return GVODecision(
+            ev.actions[0].copy(), "follow", "", ev.actions, ev.accepted, ev.t_min, ev.t_min[0]
         )
-        bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
-        near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
-    violated = bad_s | bad_d
-    t_min = first_violation(violated, times, horizon)
-    accepted = ~violated.any(axis=1)
-    # Follow: u* itself is safe and nothing comes near its arc (static: nothing within half
-    # dis_sta of it; people: the density along it stays under p_th / 10).
-    if (
-        accepted[0]
-        and not near_people
-        and (len(pts) == 0 or np.all(np.isinf(d_s[0])) or np.min(d_s[0]) > th.dis_sta / 2)
-    ):
-        return GVODecision(actions[0].copy(), "follow", "", actions, accepted, t_min, horizon)
-    # The weighted 2-norm to the reference, for every choice below.
-    wv, ww = params.w_v, params.w_w
-    to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
-    if accepted.any():
-        cost = np.where(accepted, to_ref, np.inf)
-        k = int(np.argmin(cost))
-        reason = (
-            f"escape: {d_here:.2f} m from static points, inside the {limit:.2f} m margin"
-            if escape[k]
-            else ""
-        )
-        turn = _turn_away(pose, u_star, actions, accepted, cost, k, pts, d_here, limit)
-        if turn is not None:
-            k, reason = turn
-        return GVODecision(actions[k].copy(), "avoid", reason, actions, accepted, t_min, t_min[k])
-    # The longest-lasting action (the paper); among the ties (t_min is a multiple of dt, so
-    # there are many), the one nearest the reference.
-    longest = t_min >= t_min.max() - 1e-9
-    k = int(np.flatnonzero(longest)[np.argmin(to_ref[longest])])
-    brake = np.maximum(actions[:, 0], 0.0) / platform.a_max
-    fallback = "the longest-lasting one"
-    if params.brake_aware_fallback and t_min[k] - brake[k] < th.t_c_th:
-        fallback = "the one with the most time in hand to brake"
-        # Beyond the paper: that action leaves less than t_c_th to brake to rest from its
-        # speed before its first violation; take the one with the most time in hand instead
-        # (t_min less its braking time, in whole steps dt: ties again go to the nearest u*).
-        in_hand = np.floor((t_min - brake) / params.dt + 1e-9) * params.dt
-        most = in_hand >= in_hand.max() - 1e-9
-        k = int(np.flatnonzero(most)[np.argmin(to_ref[most])])
-    if t_min[k] < th.t_c_th and params.contact_fallback and len(means):
-        # Beyond the paper: every action breaks the margins within t_c_th, so a stop is due;
-        # but where people are the cause, the actions that keep the static margin and come
-        # within FALLBACK_MARGIN of no one (instead of person_margin; no headway) over the
-        # whole horizon are still safe, and a stop may not be: the robot brakes over
-        # v / a_max, and a walker whose line it is crossing walks into its side. The one
-        # nearest the reference among them.
-        m2_touch = person_mahalanobis2(
-            xy[:, people_window],
-            times[people_window],
-            means,
-            covs,
-            radii + FALLBACK_MARGIN,
-            platform.robot_radius,
-            params.full_propagation,
-        )
-        clear = ~bad_s.any(axis=1) & ~np.any(m2_touch < -2.0 * np.log(params.p_th), axis=(1, 2))
-        if velocity is not None and np.isfinite(velocity[0]):
-            # Never faster than now: a person who has just set off is tracked slower than
-            # they walk, and speeding up to pass in front of them on that estimate is how
-            # an emergency becomes a collision at speed.
-            clear &= actions[:, 0] <= max(float(velocity[0]), 0.0) + 1e-9
-        if clear.any():
-            j = int(np.flatnonzero(clear)[np.argmin(to_ref[clear])])
-            return GVODecision(
-                actions[j].copy(),
-                "avoid",
-                f"every action breaks a margin within {t_min[k]:.2f} s; one touching no one"
-                f" (within {FALLBACK_MARGIN:.2f} m)",
-                actions,
-                accepted,
-                t_min,
-                t_min[j],
-            )
-    if t_min[k] < th.t_c_th:
+    for switch, fallback in FALLBACKS:
+        if getattr(params, switch):
+            choice = fallback(ev, choice, pose, u_star, params, platform, velocity) or choice
+    t_chosen = float(ev.t_min[choice.k])
+    if choice.rule == "longest" and t_chosen < ev.th.t_c_th:
         return GVODecision(
             np.zeros(2),
             "stop",
-            f"every action collides within {t_min[k]:.2f} s",
-            actions,
-            accepted,
-            t_min,
-            t_min[k],
+            f"every action collides within {t_chosen:.2f} s",
+            ev.actions,
+            ev.accepted,
+            ev.t_min,
+            t_chosen,
         )
     return GVODecision(
-        actions[k].copy(),
+        ev.actions[choice.k].copy(),
         "avoid",
-        f"no safe action: {fallback}",
-        actions,
-        accepted,
-        t_min,
-        t_min[k],
+        choice.reason,
+        ev.actions,
+        ev.accepted,
+        ev.t_min,
+        t_chosen,
     )

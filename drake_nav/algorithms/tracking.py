@@ -8,14 +8,16 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
 2. :func:`associate` — gated global nearest neighbour: Mahalanobis d^2 of each cluster centre
    under each track's innovation covariance (predicted with the maneuver noise, below), solved with
    ``scipy.optimize.linear_sum_assignment``, pairs beyond the gate rejected; then
-   :func:`reacquire` — the tracks and clusters left over, paired within the distance a person
+   :func:`reacquire` (``reacquire``, on by default; beyond the paper) — the tracks and
+   clusters left over, paired within the distance a person
    can cover (``max_speed`` x the time since the track's last update, plus 3 standard
    deviations): a standing person who sets off at a run, or whose first fixes lag (returns on
    mapped cells), keeps its track (confirmed, its id) instead of starting a new one that needs
    confirming;
 3. :func:`update_tracks` — the Kalman update of each associated track; a track whose
    normalised innovation exceeds ``maneuver_chi2`` (a person starting, stopping or turning)
-   is first re-predicted from the last scan with a velocity jump of standard deviation
+   is first re-predicted from the last scan (``maneuver``, on by default; beyond the paper)
+   with a velocity jump of standard deviation
    ``maneuver_scale x accel_noise_std x dt`` (a step in velocity: the update then reads the
    new velocity from the innovation, where a white-acceleration step of that size read twice
    the speed of a person who set off, and a standing person walking off at 1.5 m/s was
@@ -330,7 +332,7 @@ def tracker_step(
     state = predict_tracks(state, t, params)
     maneuver, P_gate = None, None
     dt = state.t - prior.t
-    if dt > 0 and len(prior):
+    if params.maneuver and dt > 0 and len(prior):
         F, Q = cv_model(dt, params.accel_noise_std)
         P_jump = maneuver_prior(prior.P, dt, params)
         maneuver = (prior.x, P_jump, F, Q)
@@ -339,7 +341,9 @@ def tracker_step(
     # How far each person may have gone from its prediction since its track's last update
     # (``misses`` scans before this one, at about this scan's spacing).
     reach = params.max_speed * max(dt, 0.0) * (1.0 + state.misses)
-    extra, lost, new = reacquire(state, lost, new, z, R, reach)
+    extra = []
+    if params.reacquire:
+        extra, lost, new = reacquire(state, lost, new, z, R, reach)
     reset = {k: (reach[k] ** 2, params.initial_velocity_std**2) for k, _ in extra}
     state = update_tracks(state, pairs + extra, z, R, maneuver, params.maneuver_chi2, reset)
     pairs = pairs + extra

@@ -47,7 +47,8 @@ class GVOSelector(LeafSystem):
     the accepted action nearest it, or the one that stays free longest, or stops
     (see :mod:`drake_nav.algorithms.gvo`). Uses the confirmed tracks. A non-finite input stops
     the robot (mode ``invalid``, reason in the diagnostics); so do tracks older than
-    ``stale_after`` (no scans: mode ``stop``, reason ``perception stale``).
+    ``stale_after`` (no scans: mode ``stop``, reason ``perception stale``) while
+    ``params.stale_stop`` is on (beyond the paper; off, the last tracks are used).
 
     .. pydrake_system::
 
@@ -67,9 +68,9 @@ class GVOSelector(LeafSystem):
 
     ``static_map`` (optional, the clusterer's): its occupied cells within ``dis_sta`` of the
     robot join this scan's static points, so that obstacles in the lidar's blind sector
-    behind the robot (seen earlier, mapped) still reject the arcs that sweep into them. The
-    paper's GVO uses the scan alone; the navigation diagram connects the map (a robot turning
-    hard at speed in scene4 hit a block it could no longer see).
+    behind the robot (seen earlier, mapped) still reject the arcs that sweep into them, while
+    ``params.static_map`` is on (beyond the paper, whose GVO uses the scan alone: a robot
+    turning hard at speed hit a block it could no longer see).
 
     Args:
         params: GVOParams (thresholds in s and m; None derived from the platform).
@@ -77,6 +78,9 @@ class GVOSelector(LeafSystem):
         period: s, the control period.
         acceleration_window: s, limit the actions to what the acceleration limits reach in
             this time from the current velocity (None: the whole box, as the paper).
+        cruise_speed: m/s, the follower's cruise speed where the reference action follows a
+            planned path (None: no path); with ``params.path_static_range`` the static range
+            shrinks to what it reaches in t_s_th.
         offset: s.
     """
 
@@ -86,11 +90,13 @@ class GVOSelector(LeafSystem):
         platform: PlatformParams,
         period: float,
         acceleration_window: float | None = None,
+        cruise_speed: float | None = None,
         offset: float = GVO_OFFSET,
     ):
         super().__init__()
         self._params, self._platform = params, platform
         self._window = acceleration_window
+        self._cruise = cruise_speed
         self.DeclareVectorInputPort("reference_action", 2)
         self.DeclareVectorInputPort("robot_pose", 3)
         self.DeclareVectorInputPort("robot_velocity", 2)
@@ -111,7 +117,7 @@ class GVOSelector(LeafSystem):
         points = self.GetInputPort("static_points").Eval(context)
         tracks: Tracks = self.GetInputPort("tracks").Eval(context)
         age = context.get_time() - tracks.t
-        if age > self._params.stale_after:  # no scans: perception is blind, so stop
+        if self._params.stale_stop and age > self._params.stale_after:  # blind: stop
             state.get_mutable_discrete_state(self._command).SetFromVector(np.zeros(2))
             state.get_mutable_abstract_state(int(self._diag)).set_value(
                 GVODiagnostics(
@@ -119,11 +125,15 @@ class GVOSelector(LeafSystem):
                 )
             )
             return
-        if self._map_port.HasValue(context) and np.all(np.isfinite(pose)):
+        if (
+            self._params.static_map
+            and self._map_port.HasValue(context)
+            and np.all(np.isfinite(pose))
+        ):
             static_map: StaticMap = self._map_port.Eval(context)
             if static_map.t >= 0:
                 cells = static_map.occupied_points()
-                reach = derived_thresholds(self._params, self._platform).dis_sta
+                reach = derived_thresholds(self._params, self._platform, self._cruise).dis_sta
                 near = np.sum((cells - np.asarray(pose[:2])) ** 2, axis=1) <= reach**2
                 points = np.vstack([np.asarray(points, float).reshape(-1, 2), cells[near]])
         use = tracks.confirmed
@@ -139,6 +149,7 @@ class GVOSelector(LeafSystem):
             velocity=vel,
             acceleration_window=self._window,
             track_moving=tracks.moving[use],
+            cruise_speed=self._cruise,
         )
         state.get_mutable_discrete_state(self._command).SetFromVector(d.command)
         state.get_mutable_abstract_state(int(self._diag)).set_value(

@@ -1,0 +1,175 @@
+"""Parameter profiles and command-line overrides (``--profile``, ``--set``).
+
+A profile is a set of parameter values applied over a scenario's own parameters:
+
+- ``default``: the project's defaults (every addition beyond the paper at its default);
+- ``paper``: the paper's method as written: Algorithm 1 (``PlannerParams.PAPER_SWITCHES``,
+  no standing berth), Algorithm 3 (every GVO addition off, no margins beyond the bodies, the
+  static range shrunk along a planned path) and the plain Kalman filter (no maneuver step, no
+  re-acquisition). Sensors, the platform, the follower and the perception's clustering are
+  the same in both.
+
+An override is ``SECTION.FIELD=VALUE`` (``gvo.p_th=0.2``, ``gvo.acceleration_window=null``,
+``planner.grid_route=true``), applied after the profile, checked like a scenario file's
+parameters: a bad one raises :class:`~drake_nav.validation.ConfigError` reading
+``--set gvo.p_th=abc: must be a number``.
+"""
+
+import dataclasses as dc
+import math
+import types
+import typing
+from collections.abc import Sequence
+from typing import Any
+
+from drake_nav.params import Params, PlannerParams
+from drake_nav.validation import ConfigError, check_values
+
+__all__ = [
+    "PAPER",
+    "PROFILES",
+    "OverrideError",
+    "apply_overrides",
+    "apply_profile",
+    "configure_params",
+    "parse_override",
+]
+
+#: The paper profile's values, by section and field.
+PAPER: dict[str, dict[str, Any]] = {
+    "planner": {**PlannerParams.PAPER_SWITCHES, "standing_berth": 0.0},
+    "gvo": {
+        "acceleration_window": None,
+        "static_map": False,
+        "escape_speed": None,
+        "turn_away": False,
+        "trailing_reach": False,
+        "brake_aware_fallback": False,
+        "contact_fallback": False,
+        "stale_stop": False,
+        "headway": 0.0,
+        "standing_headway": 0.0,
+        "person_margin": 0.0,
+        "static_margin": 0.0,
+        "full_propagation": False,
+        "path_static_range": True,
+    },
+    "tracker": {"maneuver": False, "reacquire": False},
+}
+
+#: Profile name -> its values (``default`` changes nothing).
+PROFILES: dict[str, dict[str, dict[str, Any]]] = {"default": {}, "paper": PAPER}
+
+
+class OverrideError(ConfigError):
+    """A bad ``--set``: its message is ``--set TEXT: what is wrong``."""
+
+    def __init__(self, text: str, reason: str):
+        super().__init__(None, "--set", text, reason)
+        self.args = (f"--set {text}: {reason}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+def _sections() -> dict[str, type]:
+    hints = typing.get_type_hints(Params)
+    return {f.name: hints[f.name] for f in dc.fields(Params)}
+
+
+def _parse_value(text: str, value: str, tp: Any) -> Any:
+    """VALUE as the field's type (``null`` for an optional field), or OverrideError."""
+    optional = False
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        optional, tp = len(args) < len(typing.get_args(tp)), args[0]
+    word = value.strip()
+    if optional and word.lower() in ("null", "none", "~"):
+        return None
+    if tp is bool:
+        if word.lower() in ("true", "false"):
+            return word.lower() == "true"
+        raise OverrideError(text, "must be true or false")
+    if tp is int:
+        try:
+            return int(word)
+        except ValueError:
+            raise OverrideError(
+                text, "must be an integer" + (" or null" if optional else "")
+            ) from None
+    if tp is float:
+        try:
+            number = float(word)
+        except ValueError:
+            raise OverrideError(
+                text, "must be a number" + (" or null" if optional else "")
+            ) from None
+        if not math.isfinite(number):
+            raise OverrideError(text, "must be finite (no NaN or inf)")
+        return number
+    if tp is str:
+        return word
+    raise OverrideError(text, f"cannot be set from the command line ({tp!r})")
+
+
+def parse_override(text: str) -> tuple[str, str, Any]:
+    """``SECTION.FIELD=VALUE`` -> (section, field, typed value); OverrideError names what is
+    wrong (no ``=``, an unknown section or field, a value of the wrong type)."""
+    if not isinstance(text, str) or "=" not in text:
+        raise OverrideError(str(text), "expected SECTION.FIELD=VALUE, e.g. gvo.p_th=0.2")
+    key, value = text.split("=", 1)
+    key = key.strip()
+    sections = _sections()
+    if "." not in key:
+        raise OverrideError(
+            text, f"expected SECTION.FIELD (sections: {', '.join(sections)}) before '='"
+        )
+    section, field = key.split(".", 1)
+    if section not in sections:
+        raise OverrideError(text, f"unknown section {section!r} (known: {', '.join(sections)})")
+    cls = sections[section]
+    fields = {f.name for f in dc.fields(cls)}
+    if field not in fields:
+        raise OverrideError(
+            text, f"unknown field {field!r} of {section} (known: {', '.join(sorted(fields))})"
+        )
+    tp = typing.get_type_hints(cls)[field]
+    return section, field, _parse_value(text, value, tp)
+
+
+def _replace(params: Params, section: str, values: dict, what: str) -> Params:
+    current = getattr(params, section)
+    try:
+        new = dc.replace(current, **values)
+    except ConfigError as e:
+        raise OverrideError(what, f"{e.field} = {e.value!r}: {e.reason}") from None
+    return dc.replace(params, **{section: new})
+
+
+def apply_profile(params: Params, profile: str) -> Params:
+    """``params`` with the named profile's values (``default``: unchanged)."""
+    if profile not in PROFILES:
+        raise ConfigError(None, "--profile", profile, f"must be one of {', '.join(PROFILES)}")
+    for section, values in PROFILES[profile].items():
+        params = dc.replace(params, **{section: dc.replace(getattr(params, section), **values)})
+    return params
+
+
+def apply_overrides(params: Params, overrides: Sequence[str]) -> Params:
+    """``params`` with each ``SECTION.FIELD=VALUE`` applied in order (checked as a scenario
+    file's parameters are: types, bounds, cross-field relations)."""
+    for text in overrides:
+        section, field, value = parse_override(text)
+        params = _replace(params, section, {field: value}, text)
+        try:
+            check_values(params)
+        except ConfigError as e:
+            raise OverrideError(text, f"{e.field} = {e.value!r}: {e.reason}") from None
+    return params
+
+
+def configure_params(
+    params: Params, profile: str = "default", overrides: Sequence[str] = ()
+) -> Params:
+    """The profile, then the overrides, over ``params`` (a scenario's)."""
+    return apply_overrides(apply_profile(params, profile), overrides)

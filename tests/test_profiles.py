@@ -1,0 +1,140 @@
+"""Profiles and ``--set`` overrides: the paper profile is Algorithms 1 and 3 as written."""
+
+import dataclasses as dc
+import math
+
+import pytest
+
+from drake_nav.params import GVOParams, Params, PlannerParams, TrackerParams
+from drake_nav.profiles import (
+    PAPER,
+    OverrideError,
+    apply_overrides,
+    apply_profile,
+    configure_params,
+    parse_override,
+)
+from drake_nav.validation import ConfigError
+
+#: Every addition beyond the paper and its value in the paper's method (written out here,
+#: not read from the profile under test).
+ADDITIONS_OFF = {
+    "gvo": {
+        "acceleration_window": None,
+        "static_map": False,
+        "escape_speed": None,
+        "turn_away": False,
+        "trailing_reach": False,
+        "brake_aware_fallback": False,
+        "contact_fallback": False,
+        "stale_stop": False,
+        "headway": 0.0,
+        "standing_headway": 0.0,
+        "person_margin": 0.0,
+    },
+    "planner": {
+        "informed_rounds": 1,
+        "geodesic_informed": False,
+        "geodesic_levels": False,
+        "shrink_informed": False,
+        "steer_turn": False,
+        "reachable_nearest": False,
+        "grid_route": False,
+        "standing_berth": 0.0,
+    },
+    "tracker": {"maneuver": False, "reacquire": False},
+}
+
+
+def test_the_paper_profile_switches_every_addition_off():
+    paper = apply_profile(Params(), "paper")
+    for section, values in ADDITIONS_OFF.items():
+        for field, value in values.items():
+            assert getattr(getattr(paper, section), field) == value, f"{section}.{field}"
+    # The paper's static check is D_s < radius_robot, and its static range shrinks along a
+    # reference path; its Sigma(t) = Sigma_p + t^2 Sigma_v.
+    assert paper.gvo.static_margin == 0.0 and paper.gvo.path_static_range
+    assert not paper.gvo.full_propagation
+    # Table I / Fig. 3 values are shared with the default profile.
+    default = Params()
+    assert (paper.platform, paper.lidar) == (default.platform, default.lidar)
+    assert (paper.planner.density, paper.planner.max_edge) == (8.0, 0.6)
+
+
+def test_default_profile_changes_nothing_and_defaults_keep_the_additions_on():
+    assert apply_profile(Params(), "default") == Params()
+    gvo, tracker = GVOParams(), TrackerParams()
+    assert gvo.turn_away and gvo.trailing_reach and gvo.static_map and gvo.stale_stop
+    assert gvo.contact_fallback and gvo.brake_aware_fallback and not gvo.path_static_range
+    assert tracker.maneuver and tracker.reacquire
+    assert PlannerParams().as_paper() == dc.replace(
+        PlannerParams(),
+        **{k: v for k, v in ADDITIONS_OFF["planner"].items() if k != "standing_berth"},
+    )
+
+
+def test_paper_profile_sections_name_real_fields():
+    for section, values in PAPER.items():
+        names = {f.name for f in dc.fields(getattr(Params(), section))}
+        assert set(values) <= names, set(values) - names
+
+
+@pytest.mark.parametrize(
+    "text,expected",
+    [
+        ("gvo.p_th=0.2", ("gvo", "p_th", 0.2)),
+        ("gvo.n_actions=200", ("gvo", "n_actions", 200)),
+        ("gvo.acceleration_window=null", ("gvo", "acceleration_window", None)),
+        ("gvo.acceleration_window=0.5", ("gvo", "acceleration_window", 0.5)),
+        ("planner.grid_route=true", ("planner", "grid_route", True)),
+        ("gvo.turn_away=False", ("gvo", "turn_away", False)),
+        (" tracker.max_speed = 3 ", ("tracker", "max_speed", 3.0)),
+    ],
+)
+def test_overrides_parse_to_the_fields_type(text, expected):
+    assert parse_override(text) == expected
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("gvo.p_th=abc", "--set gvo.p_th=abc: must be a number"),
+        ("gvo.p_th", "--set gvo.p_th: expected SECTION.FIELD=VALUE"),
+        ("p_th=0.1", "--set p_th=0.1: expected SECTION.FIELD"),
+        ("gvx.p_th=0.1", "unknown section 'gvx'"),
+        ("gvo.pth=0.1", "unknown field 'pth' of gvo"),
+        ("gvo.turn_away=1", "--set gvo.turn_away=1: must be true or false"),
+        ("gvo.n_actions=2.5", "must be an integer"),
+        ("gvo.p_th=null", "must be a number"),
+        ("gvo.dt=inf", "must be finite"),
+        ("gvo.acceleration_window=soon", "must be a number or null"),
+    ],
+)
+def test_bad_overrides_name_the_override_and_what_is_wrong(text, message):
+    with pytest.raises(OverrideError, match=message.replace("(", r"\(")):
+        apply_overrides(Params(), [text])
+
+
+def test_overrides_are_checked_against_bounds_and_relations():
+    with pytest.raises(
+        ConfigError, match=r"--set gvo.p_th=1.5: GVOParams.p_th = 1.5: must be < 1"
+    ):
+        apply_overrides(Params(), ["gvo.p_th=1.5"])
+    with pytest.raises(ConfigError, match=r"first_density = 20\.0: must be <= density = 8"):
+        apply_overrides(Params(), ["planner.first_density=20"])
+    # Relations across sections (follower.v_cruise <= platform.v_max) too.
+    with pytest.raises(ConfigError, match=r"--set platform\.v_max=0\.5: follower\.v_cruise"):
+        apply_overrides(Params(), ["platform.v_max=0.5"])
+
+
+def test_overrides_apply_after_the_profile_and_in_order():
+    p = configure_params(
+        Params(), "paper", ["gvo.contact_fallback=true", "gvo.p_th=0.3", "gvo.p_th=0.05"]
+    )
+    assert p.gvo.contact_fallback and not p.gvo.turn_away  # the rest of the paper profile
+    assert math.isclose(p.gvo.p_th, 0.05)
+
+
+def test_an_unknown_profile_is_refused():
+    with pytest.raises(ConfigError, match="--profile = 'papers': must be one of default, paper"):
+        apply_profile(Params(), "papers")
