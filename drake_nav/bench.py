@@ -49,6 +49,10 @@ SUITES: dict[str, tuple[str, ...]] = {
     "paper": ("scene1", "scene2", "scene3", "scene4"),
     # Faults and pedestrian behaviours (the robustness suite): every built-in stress_* scenario.
     "stress": tuple(n for n in builtin_scenario_names() if n.startswith("stress_")),
+    # CrowdNav's standard sets (Chen et al. 2019): ORCA people drawn per seed.
+    "crowdnav": ("circle_crossing", "circle_crossing_invisible", "square_crossing"),
+    # The scenarios of Francis et al. 2023 (social-force people who see the robot).
+    "social": tuple(n for n in builtin_scenario_names() if n.startswith("social_")),
 }
 
 #: Episode outcomes in results.csv; ``error`` is an episode whose simulation raised.

@@ -46,6 +46,10 @@ def scenario_summary(s: Scenario) -> dict:
         "boxes": len(s.world.boxes),
         "cylinders": len(s.world.cylinders),
         "pedestrians": len(s.pedestrians),
+        "crowd_model": s.crowd_model.kind,
+        "robot_visible": s.crowd_model.robot_visible,
+        "generator": s.generator.kind,
+        "generated_people": s.generator.people if s.generator.kind != "none" else 0,
         "start": list(s.robot.start),
         "goal": list(s.robot.goal),
         "goal_tolerance": s.robot.goal_tolerance,
@@ -68,7 +72,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
         f"{'walls' if s.world.walls else 'no walls'}"
     )
     print(f"obstacles   {info['boxes']} boxes, {info['cylinders']} cylinders")
-    print(f"pedestrians {info['pedestrians']}")
+    print(f"pedestrians {info['pedestrians']}", end="")
+    if s.generator.kind != "none":
+        print(f" + {s.generator.people} drawn per seed ({s.generator.kind})", end="")
+    print(
+        f", {s.crowd_model.kind}"
+        + (
+            f" (robot {'visible' if s.crowd_model.robot_visible else 'invisible'})"
+            if s.crowd_model.kind != "scripted"
+            else ""
+        )
+    )
     print(
         f"robot       start ({sx:.2f}, {sy:.2f}, yaw {syaw:.2f} rad) -> "
         f"goal ({gx:.2f}, {gy:.2f}), tolerance {info['goal_tolerance']:.2f} m"

@@ -24,6 +24,7 @@ from drake_nav.navigation import build_navigation_diagram
 from drake_nav.profiles import configure_params
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
+    crowd,
     dwa,
     follower,
     goal_reference,
@@ -48,7 +49,12 @@ _TIMED = (
     (goal_reference, "GoalReference", "reference"),
     (gvo, "GVOSelector", "gvo"),
     (dwa, "DWAPlanner", "dwa"),
+    (crowd, "CrowdSimulator", "crowd"),
 )
+
+#: Timed systems that are not part of the robot's control cycle (the planner runs on demand,
+#: the crowd is the world's).
+_OFF_CYCLE = ("planner", "crowd")
 
 
 @contextlib.contextmanager
@@ -131,12 +137,13 @@ class EpisodeResult:
 def _stats(values_s) -> dict:
     v = np.asarray(values_s, float) * 1e3
     if len(v) == 0:
-        return {"p50": 0.0, "p99": 0.0, "max": 0.0, "calls": 0}
+        return {"p50": 0.0, "p99": 0.0, "max": 0.0, "calls": 0, "total": 0.0}
     return {
         "p50": float(np.percentile(v, 50)),
         "p99": float(np.percentile(v, 99)),
         "max": float(v.max()),
         "calls": len(v),
+        "total": float(v.sum()),
     }
 
 
@@ -328,9 +335,9 @@ def run_episode(
         for i in range(pd.shape[1] // 2):
             columns += [f"ped{i}_x", f"ped{i}_y"]
     per_component = {key: _stats([dt for _, dt in samples]) for key, samples in times.items()}
-    # The control cycle of scan k: the k-th call of every system but the planner (they all run
-    # once per scan, at the scan rate).
-    loops = [v for key, v in times.items() if key != "planner"]
+    # The control cycle of scan k: the k-th call of every system in it (they all run once per
+    # scan, at the scan rate).
+    loops = [v for key, v in times.items() if key not in _OFF_CYCLE]
     n_cycles = min((len(v) for v in loops), default=0)
     cycle = [sum(v[i][1] for v in loops) for i in range(n_cycles)]
     compute = _stats(cycle)

@@ -182,7 +182,7 @@ def build_navigation_diagram(
         command_port = gvo.GetOutputPort("command")
     b.Connect(command_port, controller.GetInputPort("command"))
     b.Connect(controller.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
-    monitor = b.AddNamedSystem("episode_monitor", EpisodeMonitor(scenario, MONITOR_PERIOD))
+    monitor = b.AddNamedSystem("episode_monitor", EpisodeMonitor(world.scenario, MONITOR_PERIOD))
     b.Connect(world.robot_truth, monitor.GetInputPort("robot_state"))
     b.Connect(world.pedestrian_truth, monitor.GetInputPort("pedestrian_states"))
     robot_log = LogVectorOutput(world.robot_truth, b, MONITOR_PERIOD)

@@ -1,4 +1,4 @@
-"""Parameter dataclasses of every component, with units and the paper's defaults.
+"""Parameter dataclasses of every component, with units and each default's provenance.
 
 A scenario's ``params`` section overrides any subset of them, e.g.::
 
@@ -6,9 +6,12 @@ A scenario's ``params`` section overrides any subset of them, e.g.::
       platform: {v_max: 1.0}
       planner: {density: 10.0}
 
-Defaults come from the paper (Chen & Liu): Table I for the platform and the lidar, Fig. 3 for
-the planner's density and largest edge. Each class checks its values on construction (bounds in
-the field declarations, relations in ``_relations``) and raises
+Each field's comment gives its unit and where its default comes from: ``paper`` (Chen & Liu:
+Table I for the platform's speeds and the lidar, Fig. 3 for the planner's density and largest
+edge, an equation or Algorithm 1 / 3), ``derived`` (from what), ``datasheet`` (the Kobuki base,
+the SICK TiM561) or ``chosen`` (why). The additions beyond the paper are switches, each with the
+failure it answers; ``drake_nav.profiles.PAPER`` switches them off. Each class checks its values
+on construction (bounds in the field declarations, relations in ``_relations``) and raises
 :class:`~drake_nav.validation.ConfigError` naming the field and value.
 
 This module is pure Python (no pydrake), so the algorithm cores can import it.
@@ -54,14 +57,15 @@ class _Validated:
 class PlatformParams(_Validated):
     """The Turtlebot (Kobuki base); paper Table I for the speed limits."""
 
-    v_max: float = num(1.6, gt=0.0)  # m/s, largest forward speed (Table I)
-    v_min: float = num(0.0, le=0.0)  # m/s, most negative speed; 0: the lidar is blind behind
-    w_max: float = num(math.pi, gt=0.0)  # rad/s, largest |yaw rate| (Table I)
-    a_max: float = num(2.0, gt=0.0)  # m/s^2, largest |linear acceleration|
-    alpha_max: float = num(6.0, gt=0.0)  # rad/s^2, largest |angular acceleration|
-    robot_radius: float = num(0.177, gt=0.0)  # m, footprint radius of the Kobuki base
-    wheel_radius: float = num(0.035, gt=0.0)  # m
-    wheel_separation: float = num(0.23, gt=0.0)  # m, distance between the wheel contacts
+    v_max: float = num(1.6, gt=0.0)  # m/s, largest forward speed (paper: Table I)
+    # m/s, most negative speed (chosen: 0, the lidar is blind over the 90 degrees behind)
+    v_min: float = num(0.0, le=0.0)
+    w_max: float = num(math.pi, gt=0.0)  # rad/s, largest |yaw rate| (paper: Table I)
+    a_max: float = num(2.0, gt=0.0)  # m/s^2, largest |linear acceleration| (chosen)
+    alpha_max: float = num(6.0, gt=0.0)  # rad/s^2, largest |angular acceleration| (chosen)
+    robot_radius: float = num(0.177, gt=0.0)  # m, footprint radius (datasheet: Kobuki)
+    wheel_radius: float = num(0.035, gt=0.0)  # m (datasheet: Kobuki)
+    wheel_separation: float = num(0.23, gt=0.0)  # m, between the wheel contacts (datasheet)
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.wheel_separation >= 2 * self.robot_radius:
@@ -76,15 +80,14 @@ class PlatformParams(_Validated):
 class LidarParams(_Validated):
     """SICK TiM561 2D lidar (paper Table I)."""
 
-    fov_deg: float = num(270.0, gt=0.0, le=360.0)  # deg, field of view centred ahead
-    num_beams: int = num(
-        811, ge=2, le=10000
-    )  # beams over the field of view (1/3 deg apart by default)
-    range_min: float = num(0.05, ge=0.0)  # m, returns nearer than this read as no return
-    range_max: float = num(10.0, gt=0.0)  # m, returns farther than this read as no return
-    rate_hz: float = num(15.0, gt=0.0, le=100.0)  # Hz, scan rate
-    noise_std: float = num(0.02, ge=0.0)  # m, Gaussian range noise (seeded per scan)
-    mount_height: float = num(0.30, gt=0.0)  # m, height of the scan plane above the floor
+    fov_deg: float = num(270.0, gt=0.0, le=360.0)  # deg, field of view ahead (paper: Table I)
+    # beams over the field of view (derived: 270 / 0.33 deg + 1, Table I's resolution)
+    num_beams: int = num(811, ge=2, le=10000)
+    range_min: float = num(0.05, ge=0.0)  # m, nearer reads as no return (paper: Table I)
+    range_max: float = num(10.0, gt=0.0)  # m, farther reads as no return (paper: Table I)
+    rate_hz: float = num(15.0, gt=0.0, le=100.0)  # Hz, scan rate (paper: Table I)
+    noise_std: float = num(0.02, ge=0.0)  # m, Gaussian range noise per beam (datasheet: TiM561)
+    mount_height: float = num(0.30, gt=0.0)  # m, scan plane above the floor (chosen: the model)
     # (the model's lidar frame is 0.30 m up; another value raises the scan plane to it)
 
     @property
@@ -104,7 +107,8 @@ class LidarParams(_Validated):
 
 @dc.dataclass
 class OdometryParams(_Validated):
-    """Pose estimate published to navigation; noise and drift default to off."""
+    """Pose estimate published to navigation; noise and drift default to off (chosen: the
+    paper's robot was localised by motion capture)."""
 
     rate_hz: float = num(15.0, gt=0.0, le=100.0)  # Hz, publication rate
     position_noise_std: float = num(0.0, ge=0.0)  # m, white noise on x and y
@@ -116,7 +120,9 @@ class OdometryParams(_Validated):
 
 @dc.dataclass
 class ClustererParams(_Validated):
-    """DBSCAN clustering of the scan and the static occupancy map (paper Sec. III-A)."""
+    """DBSCAN clustering of the scan and the static occupancy map (paper Sec. III-A).
+
+    The paper names DBSCAN and gives no values: every default here is chosen."""
 
     eps: float = num(0.2, gt=0.0)  # m, DBSCAN neighbourhood radius
     min_samples: int = num(3, ge=1)  # points in a neighbourhood for a core point
@@ -155,7 +161,10 @@ class ClustererParams(_Validated):
 
 @dc.dataclass
 class TrackerParams(_Validated):
-    """Constant-velocity Kalman tracker of people, state [px, py, vx, vy]."""
+    """Constant-velocity Kalman tracker of people, state [px, py, vx, vy].
+
+    The paper's Kalman filter gives no values: the noise and gates are chosen (the gates are
+    chi-square quantiles for 2 dof: 13.8 = 99.9%, 9.21 = 99%); below them, its additions."""
 
     accel_noise_std: float = num(0.6, gt=0.0)  # m/s^2, white-acceleration process noise
     initial_velocity_std: float = num(1.0, gt=0.0)  # m/s, prior on a new track's velocity
@@ -186,14 +195,17 @@ class TrackerParams(_Validated):
 class PlannerParams(_Validated):
     """Informed RRT* (paper Algorithm 1, Fig. 3)."""
 
-    density: float = num(8.0, gt=0.0)  # nodes/m^2 inside the informed ellipse (Fig. 3)
-    first_density: float = num(1.0, gt=0.0)  # nodes/m^2 of the first, low-density RRT* pass
-    max_edge: float = num(0.6, gt=0.0)  # m, largest distance between two nodes (Fig. 3)
-    goal_bias: float = num(0.1, ge=0.0, lt=1.0)  # fraction of first-pass samples at the goal
-    clearance_margin: float = num(0.1, ge=0.0)  # m, dis_th = robot_radius + this
-    angle_th_deg: float = num(60.0, gt=0.0, le=180.0)  # deg, largest turn between edges
-    max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's node budget
-    path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, spacing of the resampled spline
+    density: float = num(8.0, gt=0.0)  # nodes/m^2 in the informed ellipse (paper: Fig. 3)
+    # nodes/m^2 of the first pass (chosen: the paper's "much smaller" than density)
+    first_density: float = num(1.0, gt=0.0)
+    max_edge: float = num(0.6, gt=0.0)  # m, largest distance between two nodes (paper: Fig. 3)
+    goal_bias: float = num(0.1, ge=0.0, lt=1.0)  # first-pass samples at the goal (chosen)
+    # m, dis_th = robot_radius + this (chosen: the grid's 5 cm cells and a little room)
+    clearance_margin: float = num(0.1, ge=0.0)
+    # deg, angle_th: largest turn between edges (chosen: the paper names the check, no value)
+    angle_th_deg: float = num(60.0, gt=0.0, le=180.0)
+    max_nodes: int = num(20000, ge=10, le=200000)  # cap on any pass's nodes (chosen: memory)
+    path_spacing: float = num(0.05, ge=0.005, le=1.0)  # m, resampled spline spacing (chosen)
     # Beyond the paper, each with the failure it answers (off, 1: Algorithm 1 as written; see
     # docs/planner.md). informed passes, each a tree of its own in the informed set of the
     # best path so far: one pass at the Fig. 3 density leaves the tree short of the best
@@ -224,10 +236,13 @@ class PlannerParams(_Validated):
     # the shortest grid routes (Dijkstra) as candidate paths (for comparison only: the path
     # then no longer comes from the RRT*)
     grid_route: bool = False
-    replan_deviation: float = num(0.5, gt=0.0)  # m, replan when the robot strays this far
-    stall_time: float = num(3.0, gt=0.0)  # s, replan when the robot has not moved 0.1 m for this
-    # m, extra clearance the path keeps from cells a standing person marked (people who stand
-    # may walk off; 0: off; dropped where no path keeps it; see the README's RRTStarPlanner)
+    # Replanning (beyond the paper, which plans once; shared by both profiles: the map is
+    # built by the lidar as the robot goes). m, replan when the robot strays this far (chosen)
+    replan_deviation: float = num(0.5, gt=0.0)
+    stall_time: float = num(3.0, gt=0.0)  # s, replan when it has not moved 0.1 m (chosen)
+    # m, extra clearance the path keeps from cells a standing person marked (addition, 0 in the
+    # paper profile: people who stand may walk off, and a path brushing one was walked into;
+    # dropped where no path keeps it)
     standing_berth: float = num(1.0, ge=0.0, le=5.0)
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
@@ -259,10 +274,15 @@ class PlannerParams(_Validated):
 class FollowerParams(_Validated):
     """Klancar path follower (paper eq. 2-6)."""
 
-    xi: float = num(0.7, gt=0.0)  # damping of the gains k1 = k3 = 2 xi sqrt(w_r^2 + g v_r^2)
-    g: float = num(5.0, gt=0.0)  # 1/m^2, gain k2 = g |v_r|; a large g zigzags
-    v_cruise: float = num(0.8, gt=0.0)  # m/s, reference speed on straight path
-    lookahead: float = num(0.3, ge=0.0)  # m, reference taken this far ahead of the closest point
+    # damping of the gains k1 = k3 = 2 xi sqrt(w_r^2 + g v_r^2) (paper: eq. 4-6; chosen: 0.7)
+    xi: float = num(0.7, gt=0.0)
+    # 1/m^2, gain k2 = g |v_r| (paper: eq. 4-6, "with large g values the robot will move in a
+    # zigzag"; chosen: 5)
+    g: float = num(5.0, gt=0.0)
+    v_cruise: float = num(0.8, gt=0.0)  # m/s, reference speed on a straight path (chosen)
+    # m, reference taken this far ahead of the closest point (paper: "looking several steps
+    # forward"; chosen: 0.3)
+    lookahead: float = num(0.3, ge=0.0)
 
 
 @dc.dataclass
@@ -349,7 +369,8 @@ class GVOParams(_Validated):
 
 @dc.dataclass
 class DWAParams(_Validated):
-    """Dynamic window approach (Fox, Burgard, Thrun 1997)."""
+    """Dynamic window approach (Fox, Burgard, Thrun 1997), a comparison method beyond the
+    paper: its objective's terms (heading, clearance, velocity); the weights are chosen."""
 
     heading_weight: float = num(0.8, ge=0.0)  # weight of the heading-to-goal score
     clearance_weight: float = num(0.2, ge=0.0)  # weight of the clearance score

@@ -4,15 +4,16 @@ Pure numpy (no pydrake): the world builder turns the knots into a Drake trajecto
 """
 
 import dataclasses as dc
+from functools import partial
 
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from drake_nav.scenario import PedestrianSpec, Scenario, static_distance
+from drake_nav.scenario import PedestrianSpec, Scenario, ScenarioError, static_distance
 from drake_nav.seeding import rng_for
 
-__all__ = ["Route", "pedestrian_route"]
+__all__ = ["Route", "generated_pedestrians", "pedestrian_route", "scenario_for_seed"]
 
 #: How long (s) a route holds its last waypoint after arriving; longer than any episode.
 HOLD_AFTER_ARRIVAL = 1.0e4
@@ -251,4 +252,99 @@ def pedestrian_route(
         sway=spec.sway,
         sway_frequency=spec.sway_frequency,
         sway_phase=float(phase),
+    )
+
+
+#: Draws per person before a generator gives up (the room is too full for its people).
+GENERATOR_ATTEMPTS = 2000
+
+
+def generated_pedestrians(scenario: Scenario, seed: int) -> list[PedestrianSpec]:
+    """The people ``scenario.generator`` draws for ``seed`` (see
+    :class:`~drake_nav.scenario.GeneratorSpec`), each walking from its start to its goal.
+
+    Raises:
+        ScenarioError: no start or goal found within the bounds, clear of the others, after
+            GENERATOR_ATTEMPTS draws (too many people for the room).
+    """
+    g = scenario.generator
+    if g.kind == "none":
+        return []
+    rng = rng_for(seed, "crowd_generator")
+    x0, y0, x1, y1 = scenario.world.bounds
+    centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
+    r_robot = scenario.params.platform.robot_radius
+    starts = [(np.asarray(scenario.robot.start[:2], float), r_robot)]
+    goals = [(np.asarray(scenario.robot.goal, float), r_robot)]
+
+    def clear(p, taken):
+        inside = x0 + g.person_radius <= p[0] <= x1 - g.person_radius
+        inside = inside and y0 + g.person_radius <= p[1] <= y1 - g.person_radius
+        return inside and all(
+            np.linalg.norm(p - q) >= g.person_radius + r + g.discomfort for q, r in taken
+        )
+
+    def draw(make, taken, what):
+        for _ in range(GENERATOR_ATTEMPTS):
+            p = make()
+            if clear(p, taken):
+                return p
+        raise ScenarioError(
+            scenario.source or None,
+            "generator.people",
+            g.people,
+            f"no clear {what} for person {len(taken)} in {GENERATOR_ATTEMPTS} draws: too many "
+            "people for the room",
+        )
+
+    def on_circle():
+        angle = rng.uniform(0.0, 2 * np.pi)
+        offset = (rng.random(2) - 0.5) * g.noise
+        return centre + g.radius * np.array([np.cos(angle), np.sin(angle)]) + offset
+
+    def in_half(side):
+        x = rng.random() * g.width / 2 * side
+        return centre + np.array([x, (rng.random() - 0.5) * g.width])
+
+    out = []
+    for _ in range(g.people):
+        if g.kind == "circle_crossing":
+            # The goal is the start's reflection through the centre: both must be clear.
+            start = draw(
+                lambda: _with_clear_mirror(on_circle, centre, clear, starts + goals),
+                starts + goals,
+                "start",
+            )
+            goal = 2 * centre - start
+        else:  # square_crossing: a side drawn per person, the goal in the other half
+            side = 1.0 if rng.random() < 0.5 else -1.0
+            start = draw(partial(in_half, side), starts, "start")
+            goal = draw(partial(in_half, -side), goals, "goal")
+        starts.append((start, g.person_radius))
+        goals.append((goal, g.person_radius))
+        out.append(
+            PedestrianSpec(
+                waypoints=[start.tolist(), goal.tolist()], speed=g.speed, radius=g.person_radius
+            )
+        )
+    return out
+
+
+def _with_clear_mirror(make, centre, clear, taken):
+    """A point from ``make`` whose reflection through ``centre`` is clear too (else a point
+    that fails ``clear``, so that the caller draws again)."""
+    p = make()
+    return p if clear(2 * centre - p, taken) else np.full(2, np.inf)
+
+
+def scenario_for_seed(scenario: Scenario, seed: int) -> Scenario:
+    """The scenario with its generator's people for ``seed`` added to ``pedestrians`` (and the
+    generator then off); the scenario itself where it has none."""
+    if scenario.generator.kind == "none":
+        return scenario
+    people = generated_pedestrians(scenario, seed)
+    return dc.replace(
+        scenario,
+        pedestrians=[*scenario.pedestrians, *people],
+        generator=dc.replace(scenario.generator, kind="none"),
     )

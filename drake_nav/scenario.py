@@ -20,6 +20,9 @@ Example (every key but ``world.bounds``, ``robot.start``, ``robot.goal`` and a p
     pedestrians:
       - waypoints: [[9.5, 4.0], [0.5, 4.0]]
         speed: 1.0
+        model: orca                   # this person only (default: crowd_model.kind)
+    crowd_model: {kind: scripted, robot_visible: true}   # scripted | orca | social_force
+    generator: {kind: none}           # or circle_crossing / square_crossing: people per seed
     params:
       platform: {v_max: 1.2}
 """
@@ -38,9 +41,13 @@ from drake_nav.resources import builtin_scenario_names, scenarios_dir
 from drake_nav.validation import ConfigError, check_raw, check_values, num, seq
 
 __all__ = [
+    "CROWD_MODELS",
+    "GENERATORS",
     "BoxSpec",
+    "CrowdModelSpec",
     "CylinderSpec",
     "FaultsSpec",
+    "GeneratorSpec",
     "PedestrianSpec",
     "RobotSpec",
     "Scenario",
@@ -59,6 +66,15 @@ MAX_ROOM_SIZE = 200.0
 
 #: Pedestrian behaviours known to this version (the `behavior` key).
 BEHAVIORS = ("scripted", "stop", "reverse", "random")
+
+#: How people move (the `crowd_model.kind` and a person's `model` keys): along their timed
+#: route, blind (`scripted`), or toward their waypoints while avoiding each other, the static
+#: world and (where `robot_visible`) the robot: ORCA (RVO2, the optional `pyrvo` package) or
+#: Helbing & Molnar's social force.
+CROWD_MODELS = ("scripted", "orca", "social_force")
+
+#: People drawn per seed (the `generator.kind` key): none, or CrowdNav's two standard sets.
+GENERATORS = ("none", "circle_crossing", "square_crossing")
 
 
 class ScenarioError(ConfigError):
@@ -140,8 +156,12 @@ class PedestrianSpec:
     behavior_time: float = num(2.0, gt=0.0)
     # s, how long a `stop` stands before walking on (default: for good)
     behavior_duration: float = num(1.0e4, gt=0.0)
+    # how this person moves, one of CROWD_MODELS (default null: the crowd_model's kind)
+    model: str | None = None
 
     def _relations(self):
+        if self.model is not None and self.model not in CROWD_MODELS:
+            yield ("model", self.model, f"unknown model (known: {', '.join(CROWD_MODELS)})")
         if self.behavior not in BEHAVIORS:
             yield ("behavior", self.behavior, f"unknown behavior (known: {', '.join(BEHAVIORS)})")
         if self.behavior != "random" and len(self.waypoints) < 1:
@@ -225,6 +245,52 @@ class FaultsSpec:
 
 
 @dc.dataclass
+class CrowdModelSpec:
+    """How the people move: ``kind`` one of CROWD_MODELS (a person's ``model`` overrides it).
+
+    Reactive people (``orca``, ``social_force``) start, wait and pause as their route says and
+    head for its waypoints in order, avoiding each other, the walls, boxes and cylinders and,
+    where ``robot_visible``, the robot; they stand at the last waypoint."""
+
+    kind: str = "scripted"
+    robot_visible: bool = True  # reactive people see and avoid the robot
+    rate_hz: float = num(20.0, ge=5.0, le=100.0)  # Hz, the crowd's update rate (chosen)
+
+    def _relations(self):
+        if self.kind not in CROWD_MODELS:
+            yield ("kind", self.kind, f"unknown crowd model (known: {', '.join(CROWD_MODELS)})")
+
+
+@dc.dataclass
+class GeneratorSpec:
+    """People drawn per seed, added to ``pedestrians`` (CrowdNav's standard sets, Chen et al.
+    2019), around the room's centre c:
+
+    - ``circle_crossing``: each person starts on the circle of ``radius`` at a uniform angle
+      (plus a uniform offset of +-``noise`` / 2 per axis) and walks to the diametrically
+      opposite point;
+    - ``square_crossing``: each starts uniformly in one half of a ``width`` square (the side
+      drawn per person) and walks to a uniform point of the other half.
+
+    Starts (and goals) are redrawn until they are at least the two radii + ``discomfort`` from
+    the robot's and every earlier person's starts (goals); the people walk at ``speed``.
+    """
+
+    kind: str = "none"  # one of GENERATORS
+    people: int = num(5, ge=1, le=50)  # how many
+    radius: float = num(4.0, gt=0.0)  # m, circle_crossing's circle (CrowdNav: 4)
+    width: float = num(10.0, gt=0.0)  # m, square_crossing's square (CrowdNav: 10)
+    speed: float = num(1.0, gt=0.0)  # m/s, the preferred speed (CrowdNav: 1)
+    person_radius: float = num(0.3, gt=0.0)  # m (CrowdNav: 0.3)
+    noise: float = num(1.0, ge=0.0)  # m, circle_crossing's start offset range (CrowdNav: v_pref)
+    discomfort: float = num(0.2, ge=0.0)  # m, kept between starts (goals) (CrowdNav: 0.2)
+
+    def _relations(self):
+        if self.kind not in GENERATORS:
+            yield ("kind", self.kind, f"unknown generator (known: {', '.join(GENERATORS)})")
+
+
+@dc.dataclass
 class Scenario:
     """A navigation scenario; see the module docstring for the file format."""
 
@@ -234,8 +300,14 @@ class Scenario:
     robot: RobotSpec = dc.field(default_factory=RobotSpec, metadata={"required": True})
     pedestrians: list[PedestrianSpec] = dc.field(default_factory=list)
     faults: FaultsSpec = dc.field(default_factory=FaultsSpec)
+    crowd_model: CrowdModelSpec = dc.field(default_factory=CrowdModelSpec)
+    generator: GeneratorSpec = dc.field(default_factory=GeneratorSpec)
     params: Params = dc.field(default_factory=Params)
     source: str = dc.field(default="", metadata={"internal": True})  # file it was loaded from
+
+    def person_model(self, index: int) -> str:
+        """How pedestrian ``index`` moves: its own ``model``, else ``crowd_model.kind``."""
+        return self.pedestrians[index].model or self.crowd_model.kind
 
     @property
     def start_goal_distance(self) -> float:

@@ -49,14 +49,20 @@ from pydrake.multibody.tree import (
     UnitInertia,
 )
 from pydrake.systems.framework import DiagramBuilder, OutputPort
-from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, TrajectorySource
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    Multiplexer,
+    TrajectorySource,
+)
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_nav.pedestrians import Route, pedestrian_route
+from drake_nav.pedestrians import Route, pedestrian_route, scenario_for_seed
 from drake_nav.resources import models_dir
 from drake_nav.scenario import Scenario
 from drake_nav.systems.lidar import Lidar2D
 from drake_nav.systems.truth import RobotTruth
+from drake_nav.validation import ConfigError
 
 __all__ = ["PEDESTRIAN_HEIGHT", "WALL_THICKNESS", "World", "add_lidar", "build_world"]
 
@@ -205,6 +211,42 @@ def _route_source(route: Route) -> TrajectorySource:
     return TrajectorySource(traj, output_derivative_order=1, zero_derivatives_beyond_limits=True)
 
 
+def _add_crowd(builder, scenario, plant, pedestrians, routes, models, ped_truth, truth) -> None:
+    """The CrowdSimulator driving the reactive people's bodies (the scripted keep their
+    routes): every person's true state and the robot's in, a desired state per person out."""
+    from drake_nav.algorithms.crowd import Agenda, obstacle_polygons
+    from drake_nav.systems.crowd import CrowdSimulator
+
+    radii = np.array([p.radius for p in scenario.pedestrians], float)
+    try:
+        crowd = CrowdSimulator(
+            Agenda.from_routes(routes),
+            radii,
+            models,
+            obstacle_polygons(scenario.world, WALL_THICKNESS),
+            scenario.params.platform.robot_radius,
+            scenario.crowd_model.robot_visible,
+            scenario.crowd_model.rate_hz,
+        )
+    except ImportError as e:
+        raise ConfigError(scenario.source or None, "crowd_model.kind", "orca", str(e)) from None
+    builder.AddNamedSystem("crowd_simulator", crowd)
+    builder.Connect(ped_truth, crowd.GetInputPort("pedestrian_states"))
+    builder.Connect(truth.GetOutputPort("robot_state"), crowd.GetInputPort("robot_state"))
+    demux = builder.AddNamedSystem("crowd_demux", Demultiplexer([2] * len(pedestrians)))
+    builder.Connect(crowd.GetOutputPort("desired_velocities"), demux.get_input_port(0))
+    for i, instance in enumerate(pedestrians):
+        if models[i] != "scripted":
+            # Desired state [q, v]: the body's own position (no position error: only the
+            # velocity is servoed) and the crowd's velocity.
+            split = builder.AddNamedSystem(f"pedestrian_{i}_state_split", Demultiplexer([2, 2]))
+            builder.Connect(plant.get_state_output_port(instance), split.get_input_port(0))
+            join = builder.AddNamedSystem(f"pedestrian_{i}_desired", Multiplexer([2, 2]))
+            builder.Connect(split.get_output_port(0), join.get_input_port(0))
+            builder.Connect(demux.get_output_port(i), join.get_input_port(1))
+            builder.Connect(join.get_output_port(0), plant.get_desired_state_input_port(instance))
+
+
 def build_world(
     builder: DiagramBuilder,
     scenario: Scenario,
@@ -281,6 +323,7 @@ def build_world(
         shape = Cylinder(c.radius, c.height)
         static_ids.append(_add_static(plant, f"cylinder_{i}", shape, X, _STATIC_RGBA))
 
+    scenario = scenario_for_seed(scenario, seed)  # a generator's people for this seed
     routes = [pedestrian_route(p, seed, i, scenario) for i, p in enumerate(scenario.pedestrians)]
     pedestrians, ped_ids = [], []
     for i, (spec, route) in enumerate(zip(scenario.pedestrians, routes, strict=True)):
@@ -307,7 +350,10 @@ def build_world(
             .ExcludeWithin(GeometrySet(ped_ids))
         )
 
+    models = [scenario.person_model(i) for i in range(len(pedestrians))]
     for i, (instance, route) in enumerate(zip(pedestrians, routes, strict=True)):
+        if models[i] != "scripted":
+            continue  # the CrowdSimulator's, below
         source = builder.AddNamedSystem(f"pedestrian_{i}_route", _route_source(route))
         builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(instance))
 
@@ -326,6 +372,8 @@ def build_world(
         ped_truth = builder.AddNamedSystem(
             "pedestrian_truth", ConstantVectorSource(np.zeros(0))
         ).get_output_port()
+    if any(m != "scripted" for m in models):
+        _add_crowd(builder, scenario, plant, pedestrians, routes, models, ped_truth, truth)
 
     return World(
         scenario=scenario,

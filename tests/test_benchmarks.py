@@ -10,6 +10,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
+import gvo_ablation
 import planner_ablation
 import planner_vs_ompl
 
@@ -57,3 +58,56 @@ def test_a_benchmark_json_reports_as_a_table(tmp_path):
         "| 3 | 100% | 9 | 80 / 120 | 14.00 | 15.00 (14.50-16.00) | 13.90 | 0.933 | 1.007 |" in text
     )
     assert "5 of 5 paths from the RRT*" in text and "0 maps above 1.03); / the grid" in text
+
+
+def test_gvo_ablation_variants_are_valid_overrides():
+    from drake_nav.params import Params
+    from drake_nav.profiles import configure_params
+
+    for name, (profile, overrides) in gvo_ablation.VARIANTS.items():
+        configure_params(Params(), profile, overrides)  # raises on a bad one
+        if name.startswith("no_"):
+            assert profile == "default" and len(overrides) == 1, name
+
+
+def test_gvo_ablation_paired_difference():
+    """Per (scenario, seed) differences: identical outcomes give exactly 0 with a zero-width
+    interval; one scenario 10 of 10 better, another equal, gives +0.5 with an interval that
+    stays inside [0, 1] and includes 0.5."""
+    rng = np.random.default_rng(0)
+    keys = [(s, k) for s in ("a", "b") for k in range(10)]
+    same = {k: 1.0 for k in keys}
+    assert gvo_ablation.paired_difference(same, same, float, rng) == (0.0, 0.0, 0.0)
+    better = {k: 1.0 if k[0] == "a" else 0.0 for k in keys}
+    worse = dict.fromkeys(keys, 0.0)
+    mean, lo, hi = gvo_ablation.paired_difference(better, worse, float, rng)
+    assert mean == 0.5 and 0.0 <= lo <= 0.5 <= hi <= 1.0
+    assert gvo_ablation.paired_difference(better, {}, float, rng) is None
+
+
+def _ablation_rows(path, outcomes):
+    path.parent.mkdir(parents=True)
+    cols = ["scenario", "method", "profile", "seed", "outcome", "time_to_goal", "impact_speed"]
+    lines = [",".join([*cols, "mean_abs_dw_dt"])]
+    for seed, (outcome, impact) in enumerate(outcomes):
+        ttg = "10" if outcome == "success" else ""
+        lines.append(f"s1,gvo_rrt,x,{seed},{outcome},{ttg},{impact},1.5")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_gvo_ablation_report_counts_fast_collisions_and_marks_differences(tmp_path):
+    """Default: 10 successes. A variant: 6 successes, 3 collisions at 0.5 m/s and 1 at rest
+    (0.0 m/s): 3 fast collisions of 10; its success 40 points below the default's, an interval
+    that excludes 0 (marked **)."""
+    _ablation_rows(tmp_path / "default" / "paper" / "results.csv", [("success", "")] * 10)
+    _ablation_rows(
+        tmp_path / "no_x" / "paper" / "results.csv",
+        [("success", "")] * 6 + [("collision", "0.5")] * 3 + [("collision", "0.0")],
+    )
+    text = gvo_ablation.report(tmp_path)
+    line = next(x for x in text.splitlines() if "| no_x |" in x)
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[3] == "10" and cells[4].startswith("6/10") and cells[5].startswith("3/10")
+    assert cells[6].startswith("4/10") and cells[7].startswith("0/10")
+    assert cells[8].startswith("-40.0") and cells[8].endswith("**")
+    assert cells[10].startswith("10.00")

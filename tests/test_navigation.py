@@ -11,6 +11,7 @@ from drake_nav import load_scenario, scenario_from_string
 from drake_nav.cli import main
 from drake_nav.episode import run_episode, write_episode
 from drake_nav.navigation import NAVIGATION_SYSTEMS, build_navigation_diagram
+from drake_nav.resources import builtin_scenario_names
 from drake_nav.systems.monitor import OUTCOMES, EpisodeMonitor, metrics_from_state
 
 # Where a navigation system may take its inputs from (system name, output port name).
@@ -112,6 +113,19 @@ def test_builtin_scenarios_succeed_with_gvo_rrt(name):
         assert r.compute_ms["p99"] <= 66.0  # one scan period
         if r.min_pedestrian_distance is not None:
             assert r.min_pedestrian_distance > 0.0
+
+
+@pytest.mark.parametrize("name", builtin_scenario_names())
+def test_the_paper_profile_runs_every_builtin_scenario(name):
+    """Algorithms 1 and 3 as written (every addition off) build and run on every built-in
+    scenario: the first 2 s, no error, a finite trajectory, the robot under way or stopped by
+    its own rule (an outcome, not an exception)."""
+    s = load_scenario(name)
+    s.time_limit = 2.0
+    r = run_episode(s, "gvo_rrt", seed=0, profile="paper")
+    assert r.profile == "paper" and r.outcome in OUTCOMES
+    assert r.outcome != "running" and np.all(np.isfinite(r.trajectory))
+    assert r.sim_time_s >= 1.9 or r.outcome in ("success", "collision")
 
 
 def test_every_plan_of_an_episode_says_where_its_path_came_from():

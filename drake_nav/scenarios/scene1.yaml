@@ -1,5 +1,6 @@
-# Paper Fig. 6, scene 1: walls only. A person walks head-on along the robot's line (both starts
-# and goals on one line), blind to the robot.
+# The paper's scene 1, reconstructed from its text ("the complexity of the task was increased from
+# scene1 to scene4"); its figures are not available. Walls only. A person walks head-on along the
+# robot's line (both starts and goals on one line), blind to the robot.
 time_limit: 40.0
 world:
   bounds: [0.0, 0.0, 10.0, 8.0]

@@ -1,4 +1,6 @@
-# Paper Fig. 6, scene 2: a room with blocks. A person crosses the robot's way mid-room.
+# The paper's scene 2, reconstructed from its text ("the complexity of the task was increased from
+# scene1 to scene4"); its figures are not available. A room with blocks. A person crosses the
+# robot's way mid-room.
 time_limit: 40.0
 world:
   bounds: [0.0, 0.0, 10.0, 8.0]

@@ -1,5 +1,6 @@
-# Paper Fig. 6, scene 3: a wall across the room with one gap; the person comes through the gap
-# toward the robot (head-on in the gap).
+# The paper's scene 3, reconstructed from its text ("the complexity of the task was increased from
+# scene1 to scene4"); its figures are not available. A wall across the room with one gap; the
+# person comes through the gap toward the robot (head-on in the gap).
 time_limit: 45.0
 world:
   bounds: [0.0, 0.0, 10.0, 8.0]

@@ -1,4 +1,6 @@
-# Paper Fig. 6, scene 4: a cluttered, maze-like room; a person crosses the robot's way.
+# The paper's scene 4, reconstructed from its text ("the complexity of the task was increased from
+# scene1 to scene4"); its figures are not available. A cluttered, maze-like room; a person crosses
+# the robot's way.
 time_limit: 60.0
 world:
   bounds: [0.0, 0.0, 12.0, 10.0]
