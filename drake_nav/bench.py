@@ -33,6 +33,7 @@ from drake_nav.scenario import load_scenario
 from drake_nav.validation import ConfigError
 
 __all__ = [
+    "FAULTS",
     "OUTCOMES",
     "RESULT_COLUMNS",
     "SUITES",
@@ -41,6 +42,7 @@ __all__ = [
     "read_results",
     "run_bench",
     "summarize",
+    "wilson",
     "write_summary",
 ]
 
@@ -67,7 +69,15 @@ _METRICS = (
     "danger_rate",
     "impact_speed",
     "mean_abs_dw_dt",
+    "path_efficiency",
+    "personal_zone_time",
+    "min_time_to_collision",
+    "stalled_time",
+    "mean_abs_jerk",
 )
+
+#: Values of the at_fault column (empty: no collision with a person).
+FAULTS = ("robot", "person")
 
 #: Columns of results.csv (floats; empty = not applicable, e.g. time_to_goal of a collision).
 RESULT_COLUMNS = (
@@ -82,11 +92,12 @@ RESULT_COLUMNS = (
     "planner_max_ms",
     "sim_time_s",
     "wall_time_s",
+    "at_fault",
     "error",
 )
 
 #: The numeric columns of results.csv (empty: not applicable).
-_NUMBER_COLUMNS = RESULT_COLUMNS[5:-1]
+_NUMBER_COLUMNS = tuple(c for c in RESULT_COLUMNS[5:] if c not in ("at_fault", "error"))
 
 _BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -166,6 +177,7 @@ def _row_from_result(job: BenchJob, result) -> dict:
     row["planner_max_ms"] = planner.get("max") if planner.get("calls") else None
     row["sim_time_s"] = d["sim_time_s"]
     row["wall_time_s"] = d["wall_time_s"]
+    row["at_fault"] = d["at_fault"]
     row["error"] = ""
     return row
 
@@ -246,6 +258,9 @@ def _parse_row(fields: list) -> dict:
             raise ValueError(f"{c} = {raw[c]!r} is not a number") from None
     if row["outcome"] != "error" and row["sim_time_s"] is None:
         raise ValueError("sim_time_s is empty")
+    if raw["at_fault"] not in ("", *FAULTS):
+        raise ValueError(f"at_fault = {raw['at_fault']!r} is not one of {', '.join(FAULTS)}")
+    row["at_fault"] = raw["at_fault"] or None
     row["error"] = raw["error"]
     return row
 
@@ -267,13 +282,13 @@ def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = Non
     torn = lines[-1] != ""  # the last write did not finish its line
     if not torn:
         lines = lines[:-1]
-    if lines and lines[0] == ",".join(c for c in RESULT_COLUMNS if c != "profile"):
+    if lines and lines[0] != ",".join(RESULT_COLUMNS) and lines[0].startswith("scenario,method,"):
         raise ConfigError(
             str(path),
             "(header)",
             lines[0][:80],
-            "written by an earlier drake-nav (no profile column): use --force to start over "
-            "or another --out",
+            "written by an earlier drake-nav (other columns): use --force to start over or "
+            "another --out",
         )
     if not lines or lines[0] != ",".join(RESULT_COLUMNS):
         head = lines[0] if lines else ""
@@ -583,6 +598,13 @@ SUMMARY_COLUMNS = (
     "collision_rate",
     "timeout_rate",
     "error_rate",
+    "success_ci_low",
+    "success_ci_high",
+    "collision_ci_low",
+    "collision_ci_high",
+    "timeout_ci_low",
+    "timeout_ci_high",
+    "robot_fault_collisions",
     "time_to_goal_mean",
     "time_to_goal_std",
     "path_length_mean",
@@ -592,6 +614,11 @@ SUMMARY_COLUMNS = (
     "danger_rate_mean",
     "impact_speed_max",
     "mean_abs_dw_dt_mean",
+    "path_efficiency_mean",
+    "personal_zone_time_mean",
+    "min_time_to_collision_min",
+    "stalled_time_mean",
+    "mean_abs_jerk_mean",
     "control_p99_ms_max",
     "planner_max_ms_max",
 )
@@ -602,12 +629,25 @@ def _mean(values) -> float | None:
     return float(np.mean(v)) if v else None
 
 
-def summarize(rows: Sequence[dict]) -> list[dict]:
-    """Per (scenario, method), in first-seen order: outcome rates and metric statistics.
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """Wilson's 95% interval of a rate k / n (scipy's ``binomtest``)."""
+    from scipy.stats import binomtest
 
-    ``time_to_goal`` mean and std (population, ddof 0) are over successes; path length and the
-    comfort metrics over episodes that did not error; ``min_pedestrian_distance_min`` is the
-    closest any episode came to a person.
+    if n == 0:
+        return (0.0, 1.0)
+    ci = binomtest(k, n).proportion_ci(0.95, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def summarize(rows: Sequence[dict]) -> list[dict]:
+    """Per (scenario, method), in first-seen order: outcome rates with Wilson 95% intervals and
+    metric statistics.
+
+    ``time_to_goal`` mean and std (population, ddof 0) and ``path_efficiency`` are over
+    successes; path length and the comfort metrics over episodes that did not error;
+    ``min_pedestrian_distance_min`` is the closest any episode came to a person,
+    ``min_time_to_collision_min`` the least time to contact; ``robot_fault_collisions``
+    counts the collisions the robot drove into (``at_fault`` robot).
     """
     groups: dict = {}
     for r in rows:
@@ -625,6 +665,9 @@ def summarize(rows: Sequence[dict]) -> list[dict]:
         impact = [r["impact_speed"] for r in ok if r["impact_speed"] is not None]
         p99 = [r["control_p99_ms"] for r in ok if r["control_p99_ms"] is not None]
         pmax = [r["planner_max_ms"] for r in ok if r["planner_max_ms"] is not None]
+        ci = {o: wilson(sum(r["outcome"] == o for r in rs), n) for o in OUTCOMES}
+        ttc = [r.get("min_time_to_collision") for r in ok]
+        ttc = [x for x in ttc if x is not None]
         out.append(
             {
                 "scenario": scen,
@@ -634,6 +677,13 @@ def summarize(rows: Sequence[dict]) -> list[dict]:
                 "collision_rate": rate["collision"],
                 "timeout_rate": rate["timeout"],
                 "error_rate": rate["error"],
+                "success_ci_low": ci["success"][0],
+                "success_ci_high": ci["success"][1],
+                "collision_ci_low": ci["collision"][0],
+                "collision_ci_high": ci["collision"][1],
+                "timeout_ci_low": ci["timeout"][0],
+                "timeout_ci_high": ci["timeout"][1],
+                "robot_fault_collisions": sum(r.get("at_fault") == "robot" for r in rs),
                 "time_to_goal_mean": float(np.mean(ttg)) if ttg else None,
                 "time_to_goal_std": float(np.std(ttg)) if ttg else None,
                 "path_length_mean": _mean(r["path_length"] for r in ok),
@@ -643,6 +693,11 @@ def summarize(rows: Sequence[dict]) -> list[dict]:
                 "danger_rate_mean": _mean(r["danger_rate"] for r in ok),
                 "impact_speed_max": max(impact) if impact else None,
                 "mean_abs_dw_dt_mean": _mean(r["mean_abs_dw_dt"] for r in ok),
+                "path_efficiency_mean": _mean(r.get("path_efficiency") for r in rs),
+                "personal_zone_time_mean": _mean(r.get("personal_zone_time") for r in ok),
+                "min_time_to_collision_min": min(ttc) if ttc else None,
+                "stalled_time_mean": _mean(r.get("stalled_time") for r in ok),
+                "mean_abs_jerk_mean": _mean(r.get("mean_abs_jerk") for r in ok),
                 "control_p99_ms_max": max(p99) if p99 else None,
                 "planner_max_ms_max": max(pmax) if pmax else None,
             }
@@ -661,11 +716,17 @@ def _md(v, digits=2) -> str:
 def summary_markdown(summary: Sequence[dict]) -> str:
     """The summary as a Markdown table (rates in %, times in s, distances in m)."""
     head = (
-        "| scenario | method | runs | success | collision | timeout | error | time to goal (s) "
-        "| path (m) | min dist to person (m) mean / min | personal space (s) | impact (m/s) "
+        "| scenario | method | runs | success | collision (robot's fault) | timeout | error "
+        "| time to goal (s) | path (m) | path efficiency | min dist to person (m) mean / min "
+        "| intimate / personal zone (s) | min TTC (s) | stalled (s) | impact (m/s) "
         "| control p99 (ms) |\n"
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+        "|---|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
     )
+
+    def rate(s, key):
+        lo, hi = s[f"{key}_ci_low"], s[f"{key}_ci_high"]
+        return f"{100 * s[f'{key}_rate']:.0f}% ({100 * lo:.0f}-{100 * hi:.0f})"
+
     lines = []
     for s in summary:
         ttg = (
@@ -675,13 +736,14 @@ def summary_markdown(summary: Sequence[dict]) -> str:
         )
         lines.append(
             f"| {s['scenario']} | {s['method']} | {s['runs']} "
-            f"| {100 * s['success_rate']:.0f}% | {100 * s['collision_rate']:.0f}% "
-            f"| {100 * s['timeout_rate']:.0f}% | {100 * s['error_rate']:.0f}% | {ttg} "
-            f"| {_md(s['path_length_mean'])} "
+            f"| {rate(s, 'success')} | {rate(s, 'collision')} ({s['robot_fault_collisions']}) "
+            f"| {rate(s, 'timeout')} | {100 * s['error_rate']:.0f}% | {ttg} "
+            f"| {_md(s['path_length_mean'])} | {_md(s['path_efficiency_mean'])} "
             f"| {_md(s['min_pedestrian_distance_mean'])} "
             f"/ {_md(s['min_pedestrian_distance_min'])} "
-            f"| {_md(s['personal_space_time_mean'])} | {_md(s['impact_speed_max'])} "
-            f"| {_md(s['control_p99_ms_max'], 1)} |"
+            f"| {_md(s['personal_space_time_mean'])} / {_md(s['personal_zone_time_mean'])} "
+            f"| {_md(s['min_time_to_collision_min'])} | {_md(s['stalled_time_mean'])} "
+            f"| {_md(s['impact_speed_max'])} | {_md(s['control_p99_ms_max'], 1)} |"
         )
     return head + "\n".join(lines) + "\n"
 
@@ -704,8 +766,12 @@ def write_summary(
     intro = (
         "# drake-nav bench summary\n\n"
         f"Profile {profile}{''.join(f' --set {o}' for o in overrides)}. "
-        "Rates over all runs; time to goal: mean ± std over successes; distances surface to "
-        "surface; impact: the largest speed of the robot (not of the person) at a "
+        "Rates over all runs with Wilson 95% intervals; collision (n): n of them the robot's "
+        "fault (its speed toward the person above 0.1 m/s at contact); time to goal: mean ± "
+        "std over successes; path efficiency: the shortest collision-free path over the path "
+        "driven (successes); distances surface to surface; zones: time within 0.45 m "
+        "(intimate) / 1.2 m (personal) of a person; min TTC: the least time to contact at "
+        "constant velocities; impact: the largest speed of the robot (not of the person) at a "
         "collision.\n\n"
     )
     _write_atomic(out / "summary.md", intro + summary_markdown(summary))

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from drake_nav.metrics import social_metrics
 from drake_nav.navigation import build_navigation_diagram
 from drake_nav.profiles import configure_params
 from drake_nav.scenario import Scenario
@@ -113,6 +114,13 @@ class EpisodeResult:
     #: overrides applied over the scenario's parameters (:mod:`drake_nav.profiles`).
     profile: str = "default"
     overrides: list = dc.field(default_factory=list)
+    #: The social-navigation metrics (:mod:`drake_nav.metrics`).
+    path_efficiency: float | None = None
+    personal_zone_time: float = 0.0
+    min_time_to_collision: float | None = None
+    stalled_time: float = 0.0
+    mean_abs_jerk: float = 0.0
+    at_fault: str | None = None
 
     def to_dict(self) -> dict:
         """JSON-able result (without the trajectory arrays)."""
@@ -334,6 +342,7 @@ def run_episode(
         traj = np.column_stack([traj, pd])
         for i in range(pd.shape[1] // 2):
             columns += [f"ped{i}_x", f"ped{i}_y"]
+    social = social_metrics(traj, nav.world.scenario, metrics["outcome"], metrics["path_length"])
     per_component = {key: _stats([dt for _, dt in samples]) for key, samples in times.items()}
     # The control cycle of scan k: the k-th call of every system in it (they all run once per
     # scan, at the scan rate).
@@ -367,6 +376,7 @@ def run_episode(
         events=log.events,
         profile=profile,
         overrides=overrides,
+        **social,
     )
 
 
