@@ -57,6 +57,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
         ),
     ),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
+    "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),
 }
 
 

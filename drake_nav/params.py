@@ -179,6 +179,12 @@ class TrackerParams(_Validated):
     # cover since the track's update (False: a new tentative track): a standing person who set
     # off at a run lost their confirmed track and was unseen while a new one confirmed
     reacquire: bool = True
+    # a confirmed track out of the lidar's view (its blind sector, beyond its range) coasts
+    # without counting misses until its position std exceeds unseen_max_std (False: missed as
+    # any other, deleted after max_misses): a walker approaching from behind the robot was
+    # deleted after 1 s unseen, and the robot moved off into them
+    coast_unseen: bool = False
+    unseen_max_std: float = num(1.0, gt=0.0)  # m, an unseen track's position std limit (chosen)
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted

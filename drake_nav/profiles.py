@@ -54,7 +54,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "full_propagation": False,
         "path_static_range": True,
     },
-    "tracker": {"maneuver": False, "reacquire": False},
+    "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
 }
 
 #: Profile name -> its values (``default`` changes nothing).

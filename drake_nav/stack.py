@@ -1,5 +1,6 @@
 """Wiring of the navigation stack's systems into a diagram (one function per layer)."""
 
+import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_nav.systems.lidar import Lidar2D
@@ -35,10 +36,13 @@ def add_perception(
             params.tracker,
             params.lidar.period,
             radius_prior=(params.clusterer.person_radius, params.clusterer.person_radius_std),
+            fov=np.deg2rad(params.lidar.fov_deg),
+            range_max=params.lidar.range_max,
         ),
     )
     builder.Connect(lidar.GetOutputPort("scan"), clusterer.GetInputPort("scan"))
     builder.Connect(odometry.GetOutputPort("robot_pose"), clusterer.GetInputPort("robot_pose"))
     builder.Connect(tracker.GetOutputPort("tracks"), clusterer.GetInputPort("tracks"))
     builder.Connect(clusterer.GetOutputPort("clusters"), tracker.GetInputPort("clusters"))
+    builder.Connect(odometry.GetOutputPort("robot_pose"), tracker.GetInputPort("robot_pose"))
     return clusterer, tracker

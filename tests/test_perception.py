@@ -265,6 +265,7 @@ def test_perception_reads_no_ground_truth():
         ("lidar_clusterer", "robot_pose"): ("odometry", "robot_pose"),
         ("lidar_clusterer", "tracks"): ("kalman_tracker", "tracks"),
         ("kalman_tracker", "clusters"): ("lidar_clusterer", "clusters"),
+        ("kalman_tracker", "robot_pose"): ("odometry", "robot_pose"),
     }
 
 

@@ -419,3 +419,41 @@ def test_without_the_additions_a_step_is_the_plain_kalman_filter():
     assert out.ids.tolist() == [1]
     np.testing.assert_allclose(out.x[0], kf.x, atol=1e-12)
     np.testing.assert_allclose(out.P[0], kf.P, atol=1e-12)
+
+
+def test_in_view_is_the_lidars_field_of_view_and_range():
+    from drake_nav.algorithms.tracking import in_view
+
+    sensor = (0.0, 0.0, 0.0, np.deg2rad(270.0), 10.0)  # at the origin facing +x
+    pts = np.array([[2.0, 0.0], [-2.0, 0.0], [0.0, 2.0], [-2.0, -2.1], [9.8, 0.0]])
+    # ahead; behind (blind); 90 deg left (in the 270 deg view); 134 deg right but its 0.3 m
+    # body reaches into the blind sector; in range only to its centre.
+    np.testing.assert_array_equal(in_view(pts, np.full(5, 0.3), sensor), [1, 0, 1, 0, 0])
+
+
+@pytest.mark.parametrize("coast", [False, True])
+def test_a_walker_in_the_blind_sector_coasts_only_with_coast_unseen(coast):
+    """A confirmed walker, seen ahead for 10 scans; then the sensor turns round (yaw pi) and
+    the walker, walking on along +x, is in its blind sector (no fixes). Without coast_unseen
+    the track is a miss every scan and goes after max_misses (15 scans, 1 s); with it, it
+    coasts, predicted at its speed and never counted as missed, until its position std
+    exceeds unseen_max_std."""
+    params = dc.replace(P, coast_unseen=coast)
+    state = TrackState.empty(0.0)
+    alive = []
+    for k in range(150):
+        t = k * DT
+        p = np.array([1.0 + t, 0.0])
+        seen = k < 10
+        z = p[None] if seen else np.zeros((0, 2))
+        sensor = (0.0, 0.0, 0.0 if seen else np.pi, np.deg2rad(270.0), 10.0)
+        state = tracker_step(state, t, z, np.repeat(R[None], len(z), 0), params, sensor=sensor)
+        alive.append(len(state) == 1)
+        if coast and len(state) and not seen:
+            assert state.misses[0] == 0
+            np.testing.assert_allclose(state.x[0, :2], p, atol=0.15)
+    gone = alive.index(False)
+    if coast:
+        assert gone > 10 + P.max_misses + 10
+    else:
+        assert gone == 10 + P.max_misses

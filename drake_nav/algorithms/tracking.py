@@ -48,8 +48,10 @@ __all__ = [
     "associate",
     "cv_model",
     "fuse_radius",
+    "in_view",
     "maneuver_prior",
     "moving_flags",
+    "position_std",
     "predict_tracks",
     "reacquire",
     "tracker_step",
@@ -261,6 +263,26 @@ def update_tracks(
     return dc.replace(state, x=x, P=P, hits=hits, misses=misses)
 
 
+def position_std(P: np.ndarray) -> np.ndarray:
+    """(K,) m: the largest standard deviation of each track's position (its covariance's
+    larger eigenvalue, square-rooted)."""
+    P = np.asarray(P, float).reshape(-1, 4, 4)
+    a, b, c = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
+    return np.sqrt(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b))
+
+
+def in_view(positions: np.ndarray, radii: np.ndarray, sensor) -> np.ndarray:
+    """(K,) bool: each person (centre, radius) lies wholly within the lidar's field of view and
+    range. ``sensor``: (x (m), y (m), yaw (rad), fov (rad), range_max (m))."""
+    x, y, yaw, fov, range_max = (float(v) for v in sensor)
+    rel = np.asarray(positions, float).reshape(-1, 2) - [x, y]
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - yaw
+    bearing = np.abs(np.arctan2(np.sin(bearing), np.cos(bearing)))
+    half_width = np.arcsin(np.clip(np.asarray(radii, float) / np.maximum(dist, 1e-9), 0.0, 1.0))
+    return (bearing + half_width <= fov / 2) & (dist + np.asarray(radii, float) <= range_max)
+
+
 def implausibly_fast(state: TrackState, params: TrackerParams) -> np.ndarray:
     """(K,) bool: the speed estimate is above max_speed and significant — no walking person
     moves so fast; such tracks come from clutter (e.g. a wall beside a robot that spins)."""
@@ -309,6 +331,7 @@ def tracker_step(
     radii: np.ndarray | None = None,
     radius_vars: np.ndarray | None = None,
     radius_prior: tuple[float, float] = (0.3, 0.05),
+    sensor: tuple | None = None,
 ) -> TrackState:
     """One scan: predict to ``t``, associate and update, coast, spawn, prune, flag moving.
 
@@ -320,6 +343,8 @@ def tracker_step(
         params: the tracker's parameters.
         radii, radius_vars: (C,) each arc's own radius estimate (m, m^2; inf: unknown).
         radius_prior: (m, m) population mean and standard deviation of a person's radius.
+        sensor: the lidar at the scan, (x (m), y (m), yaw (rad), fov (rad), range_max (m)),
+            for ``params.coast_unseen`` (None: every unassociated track is a miss).
     """
     z = np.asarray(z, float).reshape(-1, 2)
     R = np.asarray(R, float).reshape(-1, 2, 2)
@@ -356,6 +381,17 @@ def tracker_step(
         )
         state = dc.replace(state, radius=r_mean, radius_var=r_var)
     misses = state.misses.copy()
+    unseen = np.zeros(len(state), bool)
+    if params.coast_unseen and sensor is not None and len(lost):
+        # Beyond the paper: a confirmed track out of the lidar's view (its blind sector behind,
+        # or beyond its range) is not missed, it coasts; it goes once its position is too
+        # uncertain (unseen_max_std) or it comes back into view unseen.
+        lost = np.asarray(lost, np.int64)
+        out = (
+            ~in_view(state.x[lost, :2], state.radius[lost], sensor) & state.confirmed(params)[lost]
+        )
+        unseen[lost[out]] = True
+        lost = lost[~out]
     misses[lost] += 1
     state = dc.replace(state, misses=misses)
     if len(new):
@@ -386,7 +422,11 @@ def tracker_step(
         )
     confirmed = state.confirmed(params)
     limit = np.where(confirmed, params.max_misses, params.tentative_max_misses)
-    state = state.select((state.misses <= limit) & ~implausibly_fast(state, params))
+    keep = (state.misses <= limit) & ~implausibly_fast(state, params)
+    if unseen.any():
+        unseen = np.concatenate([unseen, np.zeros(len(state) - len(unseen), bool)])
+        keep &= ~(unseen & (position_std(state.P) > params.unseen_max_std))
+    state = state.select(keep)
     if len(state) > params.max_tracks:
         # Keep confirmed tracks first, then the most hit.
         order = np.lexsort((-state.hits, ~state.confirmed(params)))

@@ -220,17 +220,21 @@ class KalmanTracker(LeafSystem):
         name: KalmanTracker
         input_ports:
         - clusters
+        - robot_pose (optional)
         output_ports:
         - tracks
 
     ``tracks``: :class:`~drake_nav.messages.Tracks` — every track, with ``confirmed`` and
-    ``moving`` flags; consumers use the confirmed ones.
+    ``moving`` flags; consumers use the confirmed ones. ``robot_pose`` (``[x, y, yaw]``, the
+    odometry's; optional) places the lidar's field of view for ``params.coast_unseen``.
 
     Args:
         params: process noise (m/s^2), gates, confirmation and deletion counts.
         period: s, the scan period.
         offset: s, the update's offset after the scan.
         radius_prior: (m, m) population mean and standard deviation of a person's radius.
+        fov: rad, the lidar's field of view (centred ahead).
+        range_max: m, the lidar's range.
     """
 
     def __init__(
@@ -239,11 +243,15 @@ class KalmanTracker(LeafSystem):
         period: float,
         offset: float = TRACKER_OFFSET,
         radius_prior: tuple[float, float] = (0.3, 0.05),
+        fov: float = 1.5 * np.pi,
+        range_max: float = 10.0,
     ):
         super().__init__()
         self._params = params
         self._radius_prior = radius_prior
+        self._fov, self._range_max = float(fov), float(range_max)
         self.DeclareAbstractInputPort("clusters", AbstractValue.Make(Clusters.empty(-1.0)))
+        self._pose_port = self.DeclareVectorInputPort("robot_pose", 3)
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackState.empty(-1.0)))
         self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks.empty(-1.0)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -256,6 +264,11 @@ class KalmanTracker(LeafSystem):
             return
         if old.t < 0:  # first scan: start the clock
             old = TrackState.empty(clusters.t)
+        sensor = None
+        if self._params.coast_unseen and self._pose_port.HasValue(context):
+            pose = self._pose_port.Eval(context)
+            if np.all(np.isfinite(pose)):
+                sensor = (*pose, self._fov, self._range_max)
         new = tracker_step(
             old,
             clusters.t,
@@ -265,6 +278,7 @@ class KalmanTracker(LeafSystem):
             clusters.radii,
             clusters.radius_vars,
             self._radius_prior,
+            sensor,
         )
         state.get_mutable_abstract_state(int(self._state)).set_value(new)
         state.get_mutable_abstract_state(int(self._tracks)).set_value(
