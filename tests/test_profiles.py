@@ -42,7 +42,7 @@ ADDITIONS_OFF = {
         "grid_route": False,
         "standing_berth": 0.0,
     },
-    "tracker": {"maneuver": False, "reacquire": False},
+    "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
 }
 
 
