@@ -25,7 +25,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy.stats import binomtest
+
+from drake_nav.bench import wilson
 
 #: Impact speeds (m/s) above this count as collisions the robot drove into.
 FAST = 0.1
@@ -83,11 +84,6 @@ def run(args) -> None:
             )
 
 
-def _wilson(k: int, n: int) -> tuple[float, float]:
-    ci = binomtest(k, n).proportion_ci(0.95, method="wilson")
-    return ci.low, ci.high
-
-
 def read_rows(path: Path) -> list[dict]:
     with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))
@@ -126,7 +122,7 @@ def _bootstrap_mean(values: list, rng, draws: int = 2000):
 
 
 def _pct(k: int, n: int) -> str:
-    lo, hi = _wilson(k, n)
+    lo, hi = wilson(k, n)
     return f"{k}/{n} ({100 * lo:.0f}-{100 * hi:.0f}%)"
 
 
