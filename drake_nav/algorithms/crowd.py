@@ -381,30 +381,25 @@ class OrcaCrowd:
         for poly in polygons:
             sim.add_obstacle([[float(x), float(y)] for x, y in poly])
         sim.process_obstacles()
+
+        def add(radius: float, max_speed: float) -> None:
+            sim.add_agent(
+                [0.0, 0.0],
+                params.neighbor_dist,
+                params.max_neighbors,
+                params.time_horizon,
+                params.time_horizon_obst,
+                float(radius) + params.safety_space,
+                float(max_speed),
+                [0.0, 0.0],
+            )
+
         self.n_people = len(radii)
         for r, s in zip(radii, speeds, strict=True):
-            sim.add_agent(
-                [0.0, 0.0],
-                params.neighbor_dist,
-                params.max_neighbors,
-                params.time_horizon,
-                params.time_horizon_obst,
-                float(r) + params.safety_space,
-                float(s) * params.max_speed_factor,
-                [0.0, 0.0],
-            )
+            add(r, s * params.max_speed_factor)
         self.robot = robot_radius is not None
         if self.robot:
-            sim.add_agent(
-                [0.0, 0.0],
-                params.neighbor_dist,
-                params.max_neighbors,
-                params.time_horizon,
-                params.time_horizon_obst,
-                float(robot_radius) + params.safety_space,
-                10.0,
-                [0.0, 0.0],
-            )
+            add(robot_radius, 10.0)  # its velocity is set each step, never limited
         self._sim = sim
 
     def velocities(
