@@ -6,7 +6,8 @@ Beside the EpisodeMonitor's (outcome, time to goal, path length, least distances
 
 - ``path_efficiency``: the shortest collision-free path's length over the path driven (success
   only): the shortest 16-neighbour grid route on the scenario's known static geometry with the
-  robot's radius as clearance, shortcut by line of sight (:func:`shortest_length`);
+  robot's radius as clearance, shortcut by line of sight (:func:`shortest_length`); none where
+  the goal moves during the run (no one shortest path);
 - ``personal_zone_time``: s with a person within PERSONAL_ZONE (1.2 m, Hall's personal
   distance) surface to surface (the monitor's ``personal_space_time`` is the intimate zone,
   0.45 m);
@@ -137,7 +138,7 @@ def social_metrics(
     goals = np.array([scenario.goal_at(float(tk)) for tk in t]) if len(t) else np.zeros((0, 2))
     to_goal = np.linalg.norm(robot - goals, axis=1)
     out: dict = {}
-    if outcome == "success" and path_length > 1e-6:
+    if outcome == "success" and path_length > 1e-6 and not scenario.faults.goal_changes:
         shortest = shortest_length(scenario) if shortest is None else shortest
         out["path_efficiency"] = None if shortest is None else min(shortest / path_length, 1.0)
     else:

@@ -113,3 +113,11 @@ def test_a_collision_is_attributed():
     traj = _traj(t, robot, np.zeros_like(t), np.ones_like(t), [person])
     m = social_metrics(traj, s, "collision", 1.55)
     assert m["at_fault"] == "robot" and m["min_time_to_collision"] == 0.0
+
+
+def test_no_path_efficiency_where_the_goal_moves():
+    s = scenario_from_string(ROOM + "faults: {goal_changes: [{time: 1.0, goal: [9.0, 5.0]}]}\n")
+    t = np.arange(0.0, 2.0 + 1e-9, 0.01)
+    robot = np.column_stack([1.0 + t, np.full_like(t, 3.0)])
+    traj = _traj(t, robot, np.zeros_like(t), np.ones_like(t), [])
+    assert social_metrics(traj, s, "success", 2.0)["path_efficiency"] is None
