@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_nav.metrics import SOCIAL_METRICS
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.scenario import load_scenario
 from drake_nav.validation import ConfigError
@@ -69,11 +70,7 @@ _METRICS = (
     "danger_rate",
     "impact_speed",
     "mean_abs_dw_dt",
-    "path_efficiency",
-    "personal_zone_time",
-    "min_time_to_collision",
-    "stalled_time",
-    "mean_abs_jerk",
+    *(m for m in SOCIAL_METRICS if m != "at_fault"),  # at_fault: a text column, below
 )
 
 #: Values of the at_fault column (empty: no collision with a person).
