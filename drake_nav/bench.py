@@ -11,15 +11,14 @@ starts over). Each episode's files go to ``DIR/runs/SCENARIO_METHOD_SEED/``; the
 (``summary.md``, ``summary.csv``) and figures (``figures/``) are rewritten at the end.
 """
 
-import concurrent.futures as cf
 import csv
 import dataclasses as dc
 import hashlib
 import io
 import json
 import math
-import multiprocessing
 import os
+import re
 import shutil
 import sys
 import time
@@ -28,9 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_nav.backends import BACKENDS, run_jobs
 from drake_nav.metrics import SOCIAL_METRICS
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.scenario import load_scenario
+from drake_nav.sweep import combination_label, combination_slug, parse_sets
 from drake_nav.validation import ConfigError
 
 __all__ = [
@@ -96,8 +97,6 @@ RESULT_COLUMNS = (
 #: The numeric columns of results.csv (empty: not applicable).
 _NUMBER_COLUMNS = tuple(c for c in RESULT_COLUMNS[5:] if c not in ("at_fault", "error"))
 
-_BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
 
 @dc.dataclass(frozen=True)
 class BenchJob:
@@ -108,15 +107,18 @@ class BenchJob:
     method: str
     seed: int
     profile: str = "default"  # the parameter profile (drake_nav.profiles)
-    overrides: tuple = ()  # SECTION.FIELD=VALUE strings applied after it
+    overrides: tuple = ()  # SECTION.FIELD=VALUE strings applied after it (fixed and swept)
+    sweep: tuple = ()  # this episode's combination of swept values: ((field, value), ...)
+    scans: bool = False  # keep the episode's lidar scans (runs/.../scans.npz)
 
     @property
-    def key(self) -> tuple[str, str, int]:
-        return (self.scenario, self.method, self.seed)
+    def key(self) -> tuple:
+        return (self.scenario, self.method, self.seed, self.sweep)
 
     @property
     def run_dir_name(self) -> str:
-        return f"{self.scenario}_{self.method}_{self.seed}"
+        name = f"{self.scenario}_{self.method}_{self.seed}"
+        return f"{name}_{combination_slug(self.sweep)}" if self.sweep else name
 
 
 def expand_scenarios(names: Sequence[str]) -> list:
@@ -176,6 +178,7 @@ def _row_from_result(job: BenchJob, result) -> dict:
     row["wall_time_s"] = d["wall_time_s"]
     row["at_fault"] = d["at_fault"]
     row["error"] = ""
+    row["sweep"] = job.sweep
     return row
 
 
@@ -188,7 +191,7 @@ def _error_row(job: BenchJob, message: str, wall: float) -> dict:
         seed=job.seed,
         outcome="error",
     )
-    row.update(wall_time_s=wall, error=message.replace("\n", " ")[:500])
+    row.update(wall_time_s=wall, error=message.replace("\n", " ")[:500], sweep=job.sweep)
     return row
 
 
@@ -200,7 +203,12 @@ def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
     try:
         scenario = load_scenario(job.source)
         result = run_episode(
-            scenario, job.method, job.seed, profile=job.profile, overrides=job.overrides
+            scenario,
+            job.method,
+            job.seed,
+            profile=job.profile,
+            overrides=job.overrides,
+            scans=job.scans and runs_dir is not None,
         )
         if runs_dir is not None:
             write_episode(result, Path(runs_dir) / job.run_dir_name)
@@ -209,32 +217,47 @@ def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
         return _error_row(job, f"{type(e).__name__}: {e}", time.perf_counter() - start)
 
 
-def _init_worker() -> None:
-    for k in _BLAS_ENV:
-        os.environ[k] = "1"
-    try:  # BLAS pools already started by an import in the spawned child
-        from threadpoolctl import threadpool_limits
-
-        threadpool_limits(1)
-    except ImportError:  # pragma: no cover - scikit-learn depends on threadpoolctl
-        pass
-
-
 # ---------------------------------------------------------------------------------------------
 # results.csv
 
 
-def _csv_line(row: dict) -> str:
+def _header(swept: Sequence[str] = ()) -> str:
+    """results.csv's header: RESULT_COLUMNS, then one column per swept SECTION.FIELD."""
+    return ",".join((*RESULT_COLUMNS, *swept))
+
+
+def _csv_line(row: dict, swept: Sequence[str] = ()) -> str:
+    values = dict(row.get("sweep", ()))
     buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerow([_fmt(row.get(c)) for c in RESULT_COLUMNS])
+    csv.writer(buf, lineterminator="\n").writerow(
+        [_fmt(row.get(c)) for c in RESULT_COLUMNS] + [values.get(f, "") for f in swept]
+    )
     return buf.getvalue()
 
 
-def _parse_row(fields: list) -> dict:
+_SWEPT_COLUMN = re.compile(r"^[a-z_]+\.[a-z_0-9]+$")
+
+
+def results_header(path: "str | Path") -> tuple[str, ...] | None:
+    """The swept SECTION.FIELD columns of a results.csv (after RESULT_COLUMNS), or None when
+    the file is missing or empty."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    with open(path, encoding="utf-8", errors="replace") as f:
+        head = f.readline().rstrip("\n")
+    names = head.split(",")
+    if not head or names[: len(RESULT_COLUMNS)] != list(RESULT_COLUMNS):
+        return None
+    return tuple(names[len(RESULT_COLUMNS) :])
+
+
+def _parse_row(fields: list, swept: Sequence[str] = ()) -> dict:
     """One results.csv record as a typed row; ValueError says what is wrong."""
-    if len(fields) != len(RESULT_COLUMNS):
-        raise ValueError(f"{len(fields)} fields, expected {len(RESULT_COLUMNS)}")
-    raw = dict(zip(RESULT_COLUMNS, fields, strict=True))
+    n = len(RESULT_COLUMNS) + len(swept)
+    if len(fields) != n:
+        raise ValueError(f"{len(fields)} fields, expected {n}")
+    raw = dict(zip(RESULT_COLUMNS, fields[: len(RESULT_COLUMNS)], strict=True))
     if not raw["scenario"] or not raw["method"]:
         raise ValueError("empty scenario or method")
     row: dict = {"scenario": raw["scenario"], "method": raw["method"], "profile": raw["profile"]}
@@ -259,12 +282,18 @@ def _parse_row(fields: list) -> dict:
         raise ValueError(f"at_fault = {raw['at_fault']!r} is not one of {', '.join(FAULTS)}")
     row["at_fault"] = raw["at_fault"] or None
     row["error"] = raw["error"]
+    values = fields[len(RESULT_COLUMNS) :]
+    if any(not v for v in values):
+        raise ValueError("a swept parameter's column is empty")
+    row["sweep"] = tuple(zip(swept, values, strict=True))
     return row
 
 
 def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = None):
-    """Read results.csv: (rows keyed by (scenario, method, seed), corrupt (line number, text,
-    reason) list). A duplicate key keeps the first row and counts the rest as corrupt."""
+    """Read results.csv: (rows keyed by (scenario, method, seed, sweep), corrupt (line
+    number, text, reason) list). ``sweep`` is the row's ((SECTION.FIELD, value), ...) of a
+    parameter sweep, ``()`` without one. A duplicate key keeps the first row and counts the
+    rest as corrupt."""
     path = Path(path)
     rows: dict = {}
     bad: list = []
@@ -279,7 +308,12 @@ def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = Non
     torn = lines[-1] != ""  # the last write did not finish its line
     if not torn:
         lines = lines[:-1]
-    if lines and lines[0] != ",".join(RESULT_COLUMNS) and lines[0].startswith("scenario,method,"):
+    swept = results_header(path) or ()
+    if any(not _SWEPT_COLUMN.match(name) for name in swept):
+        raise ConfigError(
+            str(path), "(header)", lines[0][:80], "columns after error must be SECTION.FIELD"
+        )
+    if lines and lines[0] != _header(swept) and lines[0].startswith("scenario,method,"):
         raise ConfigError(
             str(path),
             "(header)",
@@ -287,7 +321,7 @@ def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = Non
             "written by an earlier drake-nav (other columns): use --force to start over or "
             "another --out",
         )
-    if not lines or lines[0] != ",".join(RESULT_COLUMNS):
+    if not lines or lines[0] != _header(swept):
         head = lines[0] if lines else ""
         raise ConfigError(
             str(path),
@@ -300,8 +334,8 @@ def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = Non
             if torn and number == len(lines):
                 raise ValueError("incomplete last line (the bench was interrupted mid-write)")
             fields = next(csv.reader([line]))
-            row = _parse_row(fields)
-            key = (row["scenario"], row["method"], row["seed"])
+            row = _parse_row(fields, swept)
+            key = (row["scenario"], row["method"], row["seed"], row["sweep"])
             if key in rows:
                 raise ValueError(f"duplicate of an earlier row for {key}")
             rows[key] = row
@@ -321,26 +355,27 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _rewrite_results(path: Path, rows: dict, bad: list) -> None:
+def _rewrite_results(path: Path, rows: dict, bad: list, swept: Sequence[str] = ()) -> None:
     """Set corrupt lines aside in results.rejected.csv and rewrite results.csv without them."""
     rejected = path.with_name("results.rejected.csv")
     with open(rejected, "a", encoding="utf-8") as f:
         for number, line, reason in bad:
             f.write(f"# line {number}: {reason}\n{line}\n")
-    body = "".join(_csv_line(r) for r in rows.values())
-    _write_atomic(path, ",".join(RESULT_COLUMNS) + "\n" + body)
+    body = "".join(_csv_line(r, swept) for r in rows.values())
+    _write_atomic(path, _header(swept) + "\n" + body)
 
 
 class _Appender:
     """Appends rows to results.csv: one ``os.write`` per row on O_APPEND, then fsync."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, swept: Sequence[str] = ()):
+        self._swept = tuple(swept)
         if not path.exists():
-            _write_atomic(path, ",".join(RESULT_COLUMNS) + "\n")
+            _write_atomic(path, _header(self._swept) + "\n")
         self._fd = os.open(path, os.O_WRONLY | os.O_APPEND)
 
     def append(self, row: dict) -> None:
-        os.write(self._fd, _csv_line(row).encode("utf-8"))
+        os.write(self._fd, _csv_line(row, self._swept).encode("utf-8"))
         os.fsync(self._fd)
 
     def close(self) -> None:
@@ -372,7 +407,10 @@ class _Progress:
         eta = elapsed / ran * (self.total - self.done) if ran else 0.0
         frac = self.done / max(self.total, 1)
         bar = "#" * int(24 * frac) + "-" * (24 - int(24 * frac))
-        what = f"{row['scenario']} {row['method']} seed {row['seed']}: {row['outcome']}"
+        what = f"{row['scenario']} {row['method']} seed {row['seed']}"
+        if row.get("sweep"):
+            what += f" {combination_label(row['sweep'])}"
+        what += f": {row['outcome']}"
         text = (
             f"[{bar}] {self.done}/{self.total} {100 * frac:3.0f}% "
             f"{_clock(elapsed)} elapsed, eta {_clock(eta)}  {what}"
@@ -396,12 +434,15 @@ def _clock(seconds: float) -> str:
 
 
 def _check_manifest(
-    out: Path, scenarios, methods, force: bool, profile: str = "default", overrides=()
+    out: Path, scenarios, methods, force: bool, profile: str = "default", overrides=(), sweep=()
 ) -> dict:
+    """Check DIR/bench.json against this bench (scenario digests, profile, fixed overrides and
+    the swept fields; a sweep may gain values, not fields) and rewrite it."""
     manifest_path = out / "bench.json"
     digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
     config = {"profile": profile, "overrides": list(overrides)}
-    old, old_config = {}, None
+    swept = {name: list(values) for name, values in sweep}
+    old, old_config, old_sweep = {}, None, {}
     if manifest_path.exists():
         try:
             manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
@@ -412,6 +453,9 @@ def _check_manifest(
                 "profile": manifest.get("profile", "default"),
                 "overrides": manifest.get("overrides", []),
             }
+            old_sweep = manifest.get("sweep", {})
+            if not isinstance(old_sweep, dict):
+                raise TypeError("sweep is not a mapping")
         except (ValueError, KeyError, TypeError) as e:
             raise ConfigError(
                 str(manifest_path),
@@ -430,6 +474,16 @@ def _check_manifest(
             + "".join(f" --set {o}" for o in overrides)
             + "; use --force to discard them or another --out",
         )
+    if not force and old and list(old_sweep) != list(swept):
+        was = ", ".join(old_sweep) or "nothing"
+        now = ", ".join(swept) or "nothing"
+        raise ConfigError(
+            None,
+            "--out",
+            str(out),
+            f"holds a sweep over {was}, not over {now}; use --force to discard it or "
+            "another --out",
+        )
     if not force:
         for name, info in digests.items():
             if name in old and old[name].get("sha256") != info["sha256"]:
@@ -441,7 +495,9 @@ def _check_manifest(
                     f"{old[name].get('source')}); use --force to discard them or another --out",
                 )
     merged = {**old, **digests}
-    manifest = {"version": 2, **config, "scenarios": merged}
+    for name, values in old_sweep.items():  # the values ever run stay listed
+        swept[name] = list(dict.fromkeys([*values, *swept.get(name, [])]))
+    manifest = {"version": 3, **config, "sweep": swept, "scenarios": merged}
     _write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")
     return merged
 
@@ -461,21 +517,37 @@ def run_bench(
     stream=None,
     profile: str = "default",
     overrides: Sequence[str] = (),
+    backend: str = "process",
+    address: str | None = None,
+    runner: Callable | None = None,
+    scans: bool = False,
 ) -> dict:
-    """Run every (scenario, method, seed) episode not yet in ``out/results.csv``, then write the
-    summary and figures. Returns ``{"rows": ..., "ran": n, "summary": ...}``.
+    """Run every (scenario, method, seed[, swept values]) episode not yet in
+    ``out/results.csv``, then write the summary and figures. Returns
+    ``{"rows": ..., "ran": n, "summary": ...}``.
 
     Args:
         scenarios: built-in names, YAML paths or suite names (``paper``).
         methods: navigation methods (``gvo_rrt``, ``gvo``, ``dwa``).
         runs: seeds per (scenario, method): first_seed ... first_seed + runs - 1.
-        jobs: worker processes (default: the machine's cores); 1 runs in this process.
+        jobs: worker processes (default: the machine's cores); 1 runs in this process. With
+            ``backend="ray"``: the local Ray's CPUs, or with ``address`` the most episodes in
+            flight (default: as many as the cluster takes).
         out: the bench directory (created; an existing one is resumed).
         force: discard the directory's earlier results first.
         figures: write the PNG figures.
         keep_runs: write every episode's files to ``out/runs/``.
         profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), for every episode.
-        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile.
+        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile; a
+            ``SECTION.FIELD=V1,V2,...`` is swept: the bench runs every combination of the
+            swept fields' values (:mod:`drake_nav.sweep`).
+        backend: ``process`` (local worker processes) or ``ray`` (:mod:`drake_nav.backends`).
+        address: the Ray cluster to join (``ray`` only; default: a local Ray for the bench).
+        runner: the episode function ``runner(job, runs_dir) -> row`` (a module-level
+            function; default: run the episode with :func:`drake_nav.episode.run_episode`).
+        scans: keep every episode's lidar scans and their true labels
+            (``runs/.../scans.npz``, about 1.5 MB per 17 s; for ``render --scan`` and
+            perception scoring).
     """
     from drake_nav.navigation import METHODS
 
@@ -490,17 +562,28 @@ def run_bench(
         raise ConfigError(None, "--runs", runs, "must be an integer >= 1")
     if not isinstance(first_seed, int) or first_seed < 0:
         raise ConfigError(None, "--first-seed", first_seed, "must be an integer >= 0")
-    jobs = (os.cpu_count() or 1) if jobs is None else jobs
-    if not isinstance(jobs, int) or jobs < 1:
+    if backend not in BACKENDS:
+        raise ConfigError(None, "--backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if address is not None and backend != "ray":
+        raise ConfigError(None, "--address", address, "is for --backend ray")
+    if jobs is None and not (backend == "ray" and address is not None):
+        jobs = os.cpu_count() or 1
+    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise ConfigError(None, "--jobs", jobs, "must be an integer >= 1")
+    if backend == "ray":
+        from drake_nav.backends import import_ray
+
+        import_ray()  # not installed: the install command, before anything runs
     loaded = expand_scenarios(scenarios)
     if not loaded:
         raise ConfigError(None, "SCENARIO", "", "name at least one scenario")
     from drake_nav.profiles import configure_params
 
-    overrides = tuple(overrides)
+    sweep = parse_sets(tuple(overrides))
+    combinations = sweep.combinations()
     for s in loaded:  # a bad profile or override is an error now, not in every episode
-        configure_params(s.params, profile, overrides)
+        for combination in combinations:
+            configure_params(s.params, profile, sweep.overrides(combination))
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(None, "--out", str(out), "exists and is not a directory")
@@ -516,17 +599,28 @@ def run_bench(
         for name in ("runs", "figures"):
             shutil.rmtree(out / name, ignore_errors=True)
     out.mkdir(parents=True, exist_ok=True)
-    _check_manifest(out, loaded, methods, force, profile, overrides)
+    swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
+    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values)
     results_path = out / "results.csv"
+    on_file = results_header(results_path)
+    if on_file is not None and on_file != sweep.fields:
+        raise ConfigError(
+            str(results_path),
+            "(header)",
+            ",".join(on_file) or "(no swept columns)",
+            f"its swept columns are not this bench's ({', '.join(sweep.fields) or 'none'}); "
+            "use --force to start over or another --out",
+        )
     rows, bad = read_results(results_path, warn=lambda m: stream.write(f"warning: {m}\n"))
     if bad:
-        _rewrite_results(results_path, rows, bad)
+        _rewrite_results(results_path, rows, bad, sweep.fields)
         stream.write(
             f"warning: {len(bad)} corrupt row(s) of {results_path} moved to "
             f"{results_path.with_name('results.rejected.csv')}; their episodes run again\n"
         )
     wanted = [
-        BenchJob(s.name, s.source, m, seed, profile, overrides)
+        BenchJob(s.name, s.source, m, seed, profile, sweep.overrides(c), c, scans)
+        for c in combinations
         for seed in range(first_seed, first_seed + runs)
         for s in loaded
         for m in methods
@@ -534,49 +628,29 @@ def run_bench(
     todo = [j for j in wanted if j.key not in rows]
     bar = _Progress(len(wanted), len(wanted) - len(todo), stream, progress)
     runs_dir = str(out / "runs") if keep_runs else None
-    appender = _Appender(results_path)
+    appender = _Appender(results_path, sweep.fields)
+
+    def on_row(job: BenchJob, row: dict) -> None:
+        appender.append(row)
+        rows[job.key] = row
+        bar.update(row)
+
     try:
-        if jobs == 1 or len(todo) <= 1:
-            for job in todo:
-                row = _run_job(job, runs_dir)
-                appender.append(row)
-                rows[job.key] = row
-                bar.update(row)
-        else:
-            saved = {k: os.environ.get(k) for k in _BLAS_ENV}
-            for k in _BLAS_ENV:  # inherited by the spawned workers before numpy loads
-                os.environ[k] = "1"
-            try:
-                ctx = multiprocessing.get_context("spawn")
-                with cf.ProcessPoolExecutor(
-                    max_workers=min(jobs, len(todo)), mp_context=ctx, initializer=_init_worker
-                ) as pool:
-                    futures = {pool.submit(_run_job, job, runs_dir): job for job in todo}
-                    try:
-                        for fut in cf.as_completed(futures):
-                            job = futures[fut]
-                            try:
-                                row = fut.result()
-                            except Exception as e:  # the worker process died
-                                row = _error_row(job, f"worker failed: {e}", 0.0)
-                            appender.append(row)
-                            rows[job.key] = row
-                            bar.update(row)
-                    except BaseException:
-                        for f in futures:
-                            f.cancel()
-                        raise
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
+        run_jobs(
+            todo,
+            runner or _run_job,
+            on_row,
+            _error_row,
+            backend=backend,
+            jobs=jobs,
+            runs_dir=runs_dir,
+            address=address,
+        )
     finally:
         appender.close()
     selected = [rows[j.key] for j in wanted]
     summary = summarize(selected)
-    write_summary(summary, out, runs=runs, profile=profile, overrides=overrides)
+    write_summary(summary, out, runs=runs, profile=profile, overrides=sweep.fixed)
     if figures:
         from drake_nav.plots import bench_figures
 
@@ -637,8 +711,8 @@ def wilson(k: int, n: int) -> tuple[float, float]:
 
 
 def summarize(rows: Sequence[dict]) -> list[dict]:
-    """Per (scenario, method), in first-seen order: outcome rates with Wilson 95% intervals and
-    metric statistics.
+    """Per (scenario, method, swept values), in first-seen order: outcome rates with Wilson 95%
+    intervals and metric statistics (``sweep``: the group's ((SECTION.FIELD, value), ...)).
 
     ``time_to_goal`` mean and std (population, ddof 0) and ``path_efficiency`` are over
     successes; path length and the comfort metrics over episodes that did not error;
@@ -648,9 +722,9 @@ def summarize(rows: Sequence[dict]) -> list[dict]:
     """
     groups: dict = {}
     for r in rows:
-        groups.setdefault((r["scenario"], r["method"]), []).append(r)
+        groups.setdefault((r["scenario"], r["method"], tuple(r.get("sweep", ()))), []).append(r)
     out = []
-    for (scen, method), rs in groups.items():
+    for (scen, method, sweep), rs in groups.items():
         n = len(rs)
         rate = {o: sum(r["outcome"] == o for r in rs) / n for o in OUTCOMES}
         ok = [r for r in rs if r["outcome"] != "error"]
@@ -669,6 +743,7 @@ def summarize(rows: Sequence[dict]) -> list[dict]:
             {
                 "scenario": scen,
                 "method": method,
+                "sweep": sweep,
                 "runs": n,
                 "success_rate": rate["success"],
                 "collision_rate": rate["collision"],
@@ -724,15 +799,21 @@ def summary_markdown(summary: Sequence[dict]) -> str:
         lo, hi = s[f"{key}_ci_low"], s[f"{key}_ci_high"]
         return f"{100 * s[f'{key}_rate']:.0f}% ({100 * lo:.0f}-{100 * hi:.0f})"
 
+    swept = any(s.get("sweep") for s in summary)
+    if swept:
+        head = head.replace("| method |", "| method | parameters |", 1).replace(
+            "|---|---|", "|---|---|---|", 1
+        )
     lines = []
     for s in summary:
+        params = f" {combination_label(s['sweep'])} |" if swept else ""
         ttg = (
             f"{s['time_to_goal_mean']:.2f} ± {s['time_to_goal_std']:.2f}"
             if s["time_to_goal_mean"] is not None
             else "-"
         )
         lines.append(
-            f"| {s['scenario']} | {s['method']} | {s['runs']} "
+            f"| {s['scenario']} | {s['method']} |{params} {s['runs']} "
             f"| {rate(s, 'success')} | {rate(s, 'collision')} ({s['robot_fault_collisions']}) "
             f"| {rate(s, 'timeout')} | {100 * s['error_rate']:.0f}% | {ttg} "
             f"| {_md(s['path_length_mean'])} | {_md(s['path_efficiency_mean'])} "
@@ -754,15 +835,29 @@ def write_summary(
 ) -> None:
     """Write ``summary.md`` and ``summary.csv`` (atomically) to the bench directory."""
     out = Path(out)
+    fields = list(dict.fromkeys(f for s in summary for f, _v in s.get("sweep", ())))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(SUMMARY_COLUMNS)
+    w.writerow((*SUMMARY_COLUMNS[:2], *fields, *SUMMARY_COLUMNS[2:]))
     for s in summary:
-        w.writerow([_fmt(s[c]) for c in SUMMARY_COLUMNS])
+        values = dict(s.get("sweep", ()))
+        w.writerow(
+            [_fmt(s[c]) for c in SUMMARY_COLUMNS[:2]]
+            + [values.get(f, "") for f in fields]
+            + [_fmt(s[c]) for c in SUMMARY_COLUMNS[2:]]
+        )
     _write_atomic(out / "summary.csv", buf.getvalue())
+    swept_text = ""
+    if fields:
+        over = {f: dict.fromkeys(dict(s["sweep"]).get(f) for s in summary) for f in fields}
+        swept_text = (
+            "Swept: "
+            + "; ".join(f"{f} over {', '.join(v for v in vs if v)}" for f, vs in over.items())
+            + " (every combination). "
+        )
     intro = (
         "# drake-nav bench summary\n\n"
-        f"Profile {profile}{''.join(f' --set {o}' for o in overrides)}. "
+        f"Profile {profile}{''.join(f' --set {o}' for o in overrides)}. {swept_text}"
         "Rates over all runs with Wilson 95% intervals; collision (n): n of them the robot's "
         "fault (its speed toward the person above 0.1 m/s at contact); time to goal: mean ± "
         "std over successes; path efficiency: the shortest collision-free path over the path "

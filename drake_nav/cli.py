@@ -8,6 +8,7 @@ Commands:
     run SCENARIO     run a navigation episode and write its result
     bench SCENARIO.. run scenarios x methods x seeds in parallel; summary and figures
     plot DIR         draw the paper's figures of an episode or bench directory
+    render DIR       an episode's top-down video (GIF or MP4)
 
 SCENARIO is a path to a YAML file or the name of a built-in scenario. Bad input exits with
 status 2 and a one-line message (``FILE: field = value: what is wrong``), never a traceback;
@@ -19,6 +20,7 @@ import json
 import math
 import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -235,6 +237,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
             None, "--out", str(out), "exists and is not empty: use --force to overwrite it"
         )
     record = _output_file("--record", args.record, ".html", args.force) if args.record else None
+    video = None
+    if args.video:
+        from drake_nav.render import _check_output
+
+        video = _check_output(args.video)
+        if video.exists() and not args.force:
+            raise ConfigError(None, "--video", str(video), "exists: use --force to overwrite it")
     meshcat = None
     if args.meshcat:
         from drake_nav.visualization import make_meshcat
@@ -250,6 +259,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         realtime_rate=1.0 if args.meshcat else 0.0,
         profile=args.profile,
         overrides=args.set,
+        scans=args.scans,
     )
     files = write_episode(result, out)
     print(result.summary_line())
@@ -257,6 +267,26 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"wrote       {', '.join(str(f) for f in files.values())}")
     if record:
         print(f"replay      {record}")
+    if video is not None:
+        from drake_nav.render import render_run
+
+        render_run(out, video, scan=args.scans)
+        print(f"video       {video}")
+    return EXIT_OK
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from drake_nav.render import render_run
+
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise ConfigError(None, "--out", str(out), "exists: use --force to overwrite it")
+    start = time.perf_counter()
+    path = render_run(
+        args.dir, out, fps=args.fps, scan=args.scan, dpi=args.dpi, progress=not args.quiet
+    )
+    size = path.stat().st_size / 1e6
+    print(f"wrote       {path} ({size:.1f} MB in {time.perf_counter() - start:.1f} s)")
     return EXIT_OK
 
 
@@ -276,6 +306,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         profile=args.profile,
         overrides=args.set,
+        backend=args.backend,
+        address=args.address,
+        scans=args.scans,
     )
     out = Path(args.out)
     print((out / "summary.md").read_text(encoding="utf-8").split("\n\n", 2)[-1], end="")
@@ -326,7 +359,7 @@ def _profile_text(args: argparse.Namespace) -> str:
     return args.profile + "".join(f" --set {o}" for o in args.set)
 
 
-def _add_profile_arguments(p: argparse.ArgumentParser) -> None:
+def _add_profile_arguments(p: argparse.ArgumentParser, sweep: bool = False) -> None:
     p.add_argument(
         "--profile",
         default="default",
@@ -340,7 +373,13 @@ def _add_profile_arguments(p: argparse.ArgumentParser) -> None:
         default=[],
         metavar="SECTION.FIELD=VALUE",
         help="override one parameter after the profile, e.g. --set gvo.p_th=0.2 or "
-        "--set gvo.acceleration_window=null (repeatable)",
+        "--set gvo.acceleration_window=null (repeatable)"
+        + (
+            "; several comma-separated values sweep it: --set gvo.p_th=0.1,0.2 runs every "
+            "combination of the swept fields' values"
+            if sweep
+            else ""
+        ),
     )
 
 
@@ -427,7 +466,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--meshcat", action="store_true", help="show it live (paced at real time)")
     p.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML replay")
     p.add_argument(
-        "--force", action="store_true", help="overwrite a non-empty --out DIR / --record file"
+        "--force",
+        action="store_true",
+        help="overwrite a non-empty --out DIR / --record / --video file",
+    )
+    p.add_argument("--scans", action="store_true", help="keep the lidar's scans (DIR/scans.npz)")
+    p.add_argument(
+        "--video",
+        metavar="FILE",
+        help="also render the episode to FILE.gif or FILE.mp4 (drake-nav render); with "
+        "--scans it shows the lidar's returns",
     )
     _add_profile_arguments(p)
     p.set_defaults(func=_cmd_run)
@@ -452,7 +500,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="discard DIR's earlier results first")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
-    _add_profile_arguments(p)
+    p.add_argument(
+        "--scans",
+        action="store_true",
+        help="keep every episode's lidar scans (DIR/runs/*/scans.npz, ~1.5 MB each)",
+    )
+    p.add_argument(
+        "--backend",
+        default="process",
+        choices=("process", "ray"),
+        help="where the episodes run: local worker processes (default) or Ray "
+        "(pip install 'drake-nav[distributed]')",
+    )
+    p.add_argument(
+        "--address",
+        metavar="ADDR",
+        default=None,
+        help="with --backend ray: the cluster to join (e.g. auto or HOST:6379); default: a "
+        "local Ray started for the bench and shut down after",
+    )
+    _add_profile_arguments(p, sweep=True)
     p.set_defaults(func=_cmd_bench)
     p = sub.add_parser(
         "plot",
@@ -464,6 +531,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("dir", metavar="DIR", help="an episode or bench directory")
     p.set_defaults(func=_cmd_plot)
+    p = sub.add_parser(
+        "render",
+        help="an episode's top-down video (GIF or MP4)",
+        description="Render an episode directory (drake-nav run --out DIR, or a bench's "
+        "runs/*) to a top-down video in the style of Fig. 7a: the room, the robot with its "
+        "heading and trace, the people, the planner's current path, the tracks with their 68% "
+        "ellipses and (--scan) the lidar's returns, with the simulated time as a clock. The "
+        "suffix of --out chooses the format: .gif (matplotlib and Pillow) or .mp4 "
+        "(imageio-ffmpeg: pip install 'drake-nav[video]').",
+    )
+    p.add_argument("dir", metavar="DIR", help="an episode directory")
+    p.add_argument("--out", metavar="FILE", required=True, help="FILE.gif or FILE.mp4")
+    p.add_argument(
+        "--fps", type=float, default=15.0, help="frames per simulated second (default 15)"
+    )
+    p.add_argument("--dpi", type=int, default=90, help="pixels per inch of the 6.4 in frame (90)")
+    p.add_argument(
+        "--scan", action="store_true", help="draw the lidar's returns (needs DIR/scans.npz)"
+    )
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_render)
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",

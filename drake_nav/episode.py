@@ -121,12 +121,18 @@ class EpisodeResult:
     stalled_time: float = 0.0
     mean_abs_jerk: float = 0.0
     at_fault: str | None = None
+    #: The lidar's scans, when asked for (``run_episode(scans=True)``): (t s, ranges (N,) m,
+    #: true labels (N,): -1 no return, 0 static, k + 1 person k) per scan, and the beams'
+    #: angles (N,) rad in the sensor frame (``scans.npz``).
+    scans: list = dc.field(repr=False, default_factory=list)
+    scan_angles: np.ndarray | None = dc.field(repr=False, default=None)
 
     def to_dict(self) -> dict:
         """JSON-able result (without the trajectory arrays)."""
         out = dc.asdict(self)
-        for key in ("trajectory", "trajectory_columns", "track_rows", "paths"):
+        for key in ("trajectory", "trajectory_columns", "track_rows", "paths", "scans"):
             out.pop(key)
+        out.pop("scan_angles")
         out["events"] = [{"t": t, "component": c, "message": m} for t, c, m in self.events]
         return out
 
@@ -252,6 +258,7 @@ def run_episode(
     *,
     profile: str = "default",
     overrides: Sequence[str] = (),
+    scans: bool = False,
 ) -> EpisodeResult:
     """Simulate one episode until success, collision or the time limit.
 
@@ -265,6 +272,8 @@ def run_episode(
         profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), over the scenario's
             parameters.
         overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile.
+        scans: keep every lidar scan (``EpisodeResult.scans``; ``scans.npz`` of
+            :func:`write_episode`), e.g. for ``drake-nav render --scan``.
 
     Raises:
         ConfigError: an unknown profile or a bad override (before anything is built).
@@ -291,6 +300,8 @@ def run_episode(
         mon_ctx = nav.monitor.GetMyContextFromRoot(root)
         pl_ctx = nav.planner.GetMyContextFromRoot(root) if nav.planner is not None else None
         track_rows, last_t, paths, last_path = [], -1.0, [], None
+        scan_rows, scan_angles, last_scan = [], None, -1.0
+        li_ctx = nav.lidar.GetMyContextFromRoot(root) if scans else None
         log = _EventLog(nav, root, period)
         start = time.perf_counter()
         k = 0
@@ -318,6 +329,19 @@ def run_episode(
                     last_path = key
                     if path.status == "ok":
                         paths.append((path.t, path.x.copy(), path.y.copy(), path.source))
+            if li_ctx is not None:
+                scan = nav.lidar.GetOutputPort("scan").Eval(li_ctx)
+                if scan.t > last_scan:
+                    last_scan = scan.t
+                    truth = nav.lidar.GetOutputPort("scan_truth").Eval(li_ctx)
+                    scan_rows.append(
+                        (
+                            float(scan.t),
+                            np.array(scan.ranges, float),
+                            np.array(truth.labels, np.int16),
+                        )
+                    )
+                    scan_angles = np.array(scan.angles, float)
             log.check(t_next)
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
@@ -376,6 +400,8 @@ def run_episode(
         events=log.events,
         profile=profile,
         overrides=overrides,
+        scans=scan_rows,
+        scan_angles=scan_angles,
         **social,
     )
 
@@ -397,9 +423,11 @@ def _csv_text(header: list, rows) -> str:
 
 def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
     """Write ``result.json``, ``trajectory.csv``, ``tracks.csv``, ``paths.csv``, ``events.log``
-    (one line per event: time, component, what happened) and a copy of the scenario file,
-    ``scenario.yaml`` (each atomically: written to a temporary file, then
-    renamed) to out_dir."""
+    (one line per event: time, component, what happened), ``scans.npz`` when the scans were
+    kept (``t`` (S,) s, ``ranges`` (S, N) m, ``labels`` (S, N) the simulator's truth per beam:
+    -1 no return, 0 static, k + 1 person k; ``angles`` (N,) rad) and a copy of the scenario
+    file, ``scenario.yaml`` (each atomically: written to a temporary file, then renamed) to
+    out_dir."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _atomic_write(out / "result.json", json.dumps(result.to_dict(), indent=2) + "\n")
@@ -420,6 +448,17 @@ def write_episode(result: EpisodeResult, out_dir: "str | Path") -> dict:
     lines = "".join(f"{t:9.3f}  {c:8s} {m}\n" for t, c, m in result.events)
     _atomic_write(out / "events.log", lines)
     names = ["result.json", "trajectory.csv", "tracks.csv", "paths.csv", "events.log"]
+    if result.scans:
+        tmp = out / "scans.tmp.npz"
+        np.savez_compressed(
+            tmp,
+            t=np.array([row[0] for row in result.scans]),
+            ranges=np.array([row[1] for row in result.scans]),
+            labels=np.array([row[2] for row in result.scans]),
+            angles=result.scan_angles,
+        )
+        os.replace(tmp, out / "scans.npz")
+        names.append("scans.npz")
     source = Path(result.scenario_source) if result.scenario_source else None
     if source is not None and source.is_file():
         _atomic_write(out / "scenario.yaml", source.read_text(encoding="utf-8"))

@@ -311,20 +311,33 @@ def plot_run_dir(run_dir: "str | Path", out_dir: "str | Path | None" = None) -> 
 
 def bench_figures(bench_dir: "str | Path", rows: Sequence[dict], summary: Sequence[dict]):
     """A bench's figures: ``figures/fig8.png`` and, per scenario and method, the lowest seed's
-    ``figures/fig7a_SCENARIO_METHOD.png`` / ``fig7b_...`` (when its run directory exists)."""
+    ``figures/fig7a_SCENARIO_METHOD.png`` / ``fig7b_...`` (when its run directory exists).
+    A parameter sweep gets one such set per combination, in ``figures/COMBINATION/``
+    (:func:`drake_nav.sweep.combination_slug`)."""
+    from drake_nav.sweep import combination_slug
+
     bench_dir = Path(bench_dir)
-    figs = bench_dir / "figures"
-    figs.mkdir(parents=True, exist_ok=True)
-    written = [fig8(summary, figs / "fig8.png")]
-    lowest: dict = {}
-    for r in rows:
-        k = (r["scenario"], r["method"])
-        if r["outcome"] != "error" and (k not in lowest or r["seed"] < lowest[k]):
-            lowest[k] = r["seed"]
-    for (scen, method), seed in lowest.items():
-        run_dir = bench_dir / "runs" / f"{scen}_{method}_{seed}"
-        if (run_dir / "result.json").is_file():
-            run = load_run(run_dir)
-            written.append(fig7a(run, figs / f"fig7a_{scen}_{method}.png"))
-            written.append(fig7b(run, figs / f"fig7b_{scen}_{method}.png"))
+    combos = list(dict.fromkeys(tuple(s.get("sweep", ())) for s in summary))
+    written = []
+    for combo in combos:
+        figs = bench_dir / "figures"
+        if combo:
+            figs = figs / combination_slug(combo)
+        figs.mkdir(parents=True, exist_ok=True)
+        part = [s for s in summary if tuple(s.get("sweep", ())) == combo]
+        written.append(fig8(part, figs / "fig8.png"))
+        lowest: dict = {}
+        for r in rows:
+            if tuple(r.get("sweep", ())) != combo:
+                continue
+            k = (r["scenario"], r["method"])
+            if r["outcome"] != "error" and (k not in lowest or r["seed"] < lowest[k]):
+                lowest[k] = r["seed"]
+        for (scen, method), seed in lowest.items():
+            name = f"{scen}_{method}_{seed}" + (f"_{combination_slug(combo)}" if combo else "")
+            run_dir = bench_dir / "runs" / name
+            if (run_dir / "result.json").is_file():
+                run = load_run(run_dir)
+                written.append(fig7a(run, figs / f"fig7a_{scen}_{method}.png"))
+                written.append(fig7b(run, figs / f"fig7b_{scen}_{method}.png"))
     return written

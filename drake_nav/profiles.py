@@ -119,6 +119,10 @@ def parse_override(text: str) -> tuple[str, str, Any]:
         raise OverrideError(str(text), "expected SECTION.FIELD=VALUE, e.g. gvo.p_th=0.2")
     key, value = text.split("=", 1)
     key = key.strip()
+    if "," in value:
+        raise OverrideError(
+            text, "a list of values is a sweep: only drake-nav bench runs one (one value here)"
+        )
     sections = _sections()
     if "." not in key:
         raise OverrideError(

@@ -325,7 +325,7 @@ def test_bench_killed_at_random_points_several_times_completes_the_set(small, tm
     assert kills >= 2
     rows, bad = read_results(out / "results.csv")
     assert not bad
-    expected = [("small", m, s) for m in ("gvo", "dwa") for s in range(total // 2)]
+    expected = [("small", m, s, ()) for m in ("gvo", "dwa") for s in range(total // 2)]
     assert sorted(rows) == sorted(expected)
     assert len(_rows(out / "results.csv")) == total  # no duplicates
 
