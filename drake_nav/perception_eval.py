@@ -17,7 +17,14 @@ from drake_nav.messages import StaticMap, Tracks
 from drake_nav.open_loop import build_open_loop_diagram
 from drake_nav.scenario import Scenario
 
-__all__ = ["PerceptionRecord", "PerceptionScore", "record_perception", "score_perception"]
+__all__ = [
+    "EpisodePerception",
+    "PerceptionRecord",
+    "PerceptionScore",
+    "record_perception",
+    "score_episode_dir",
+    "score_perception",
+]
 
 
 @dc.dataclass
@@ -211,3 +218,131 @@ def score_perception(
         ids_per_person=[len(s) for s in ids],
         false_moving_scans=false_moving,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# closed loop: an episode directory's tracks against its ground truth
+
+
+@dc.dataclass
+class EpisodePerception:
+    """Perception of one closed-loop episode, scored against the simulator's ground truth.
+
+    Counts are kept beside the rates so that episodes pool by summing.
+    """
+
+    moving_track_scans: int  # confirmed tracks flagged moving, summed over scans
+    phantom_track_scans: int  # ... of them with no person within ``phantom_radius``
+    visible_scans: int  # (person, scan) pairs: walking, in view for >= ``settle`` s
+    recalled_scans: int  # ... of them with a moving track within ``match_radius``
+    position_sq_errors: list  # m^2, per recalled pair (the nearest moving track)
+    velocity_sq_errors: list  # (m/s)^2
+    mahalanobis_d2: list  # position error d^2 under the track's position covariance
+    ms_per_scan: float  # clusterer p50 + tracker p50 (ms), from result.json
+
+    @property
+    def phantom_rate(self) -> float:
+        n = self.moving_track_scans
+        return self.phantom_track_scans / n if n else float("nan")
+
+    @property
+    def recall(self) -> float:
+        n = self.visible_scans
+        return self.recalled_scans / n if n else float("nan")
+
+
+def _true_velocities(t: np.ndarray, xy: np.ndarray, window: float = 0.1) -> np.ndarray:
+    """(T, P, 2) velocities of (T, P, 2) positions: central differences over ``window`` s."""
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    k = max(round(window / dt / 2), 1)
+    v = np.zeros_like(xy)
+    if len(t) > 2 * k:
+        v[k:-k] = (xy[2 * k :] - xy[: -2 * k]) / (t[2 * k :] - t[: -2 * k])[:, None, None]
+        v[:k], v[-k:] = v[k], v[-k - 1]
+    return v
+
+
+def score_episode_dir(
+    run_dir,
+    *,
+    phantom_radius: float = 1.0,
+    match_radius: float = 0.5,
+    walking_speed: float = 0.2,
+    view_range: float = 8.0,
+    min_beams: int = 3,
+    settle: float = 0.5,
+) -> EpisodePerception:
+    """Score an episode directory that kept its scans (``run --scans``, ``bench --scans``).
+
+    A track-scan is a confirmed track at one scan. A moving one is a phantom where no person's
+    true centre lies within ``phantom_radius``. A person is *in view* at a scan when at least
+    ``min_beams`` of its beams hit them (the simulator's labels: the lidar saw them, not
+    occluded) within ``view_range``; *walking* when their true speed exceeds
+    ``walking_speed``. Recall counts the (person, scan) pairs where the person was walking and
+    had been in view for ``settle`` s without a break, and a moving track lay within
+    ``match_radius`` of them; the nearest such track gives the errors.
+
+    Raises:
+        ConfigError: no scans.npz in the directory, or a file that is not an episode's.
+    """
+    import json
+    from pathlib import Path
+
+    from drake_nav.plots import _columns, load_run
+    from drake_nav.validation import ConfigError
+
+    d = Path(run_dir)
+    run = load_run(d)
+    if not (d / "scans.npz").is_file():
+        raise ConfigError(None, "RUN_DIR", str(d), "holds no scans.npz (run with --scans)")
+    with np.load(d / "scans.npz") as z:
+        scan_t, labels = np.asarray(z["t"]), np.asarray(z["labels"])
+    tr = _columns(*run["trajectory"])
+    t = tr["t"]
+    n_ped = sum(1 for h in tr if h.startswith("ped") and h.endswith("_x"))
+    xy = np.stack([np.column_stack([tr[f"ped{i}_x"], tr[f"ped{i}_y"]]) for i in range(n_ped)], 1)
+    xy = xy if n_ped else np.zeros((len(t), 0, 2))
+    vel = _true_velocities(t, xy)
+    robot = np.column_stack([tr["x"], tr["y"]])
+    th, tdata = run["tracks"]
+    tk = _columns(th, tdata) if len(tdata) else None
+    result = json.loads((d / "result.json").read_text(encoding="utf-8"))
+    comp = result.get("compute_ms", {}).get("per_component", {})
+    ms = sum(comp.get(k, {}).get("p50", 0.0) for k in ("clusterer", "tracker"))
+    out = EpisodePerception(0, 0, 0, 0, [], [], [], float(ms))
+    seen_since = np.full(n_ped, np.nan)
+    for s, ts in enumerate(scan_t):
+        i = min(int(np.searchsorted(t, ts - 1e-9)), len(t) - 1)
+        people, speeds = xy[i], np.linalg.norm(vel[i], axis=1)
+        hits = np.array([(labels[s] == p + 1).sum() for p in range(n_ped)])
+        near = np.linalg.norm(people - robot[i], axis=1) <= view_range if n_ped else hits > 0
+        visible = (hits >= min_beams) & near
+        seen_since = np.where(visible, np.where(np.isnan(seen_since), ts, seen_since), np.nan)
+        rows = np.zeros(0, int)
+        if tk is not None:
+            rows = np.flatnonzero((np.abs(tk["t"] - ts) < 1e-6) & (tk["moving"] > 0))
+        for r in rows:
+            out.moving_track_scans += 1
+            dist = np.linalg.norm(people - [tk["px"][r], tk["py"][r]], axis=1)
+            if not n_ped or dist.min() > phantom_radius:
+                out.phantom_track_scans += 1
+        for p in range(n_ped):
+            if not visible[p] or speeds[p] <= walking_speed or ts - seen_since[p] < settle:
+                continue
+            out.visible_scans += 1
+            if not len(rows):
+                continue
+            pos = np.column_stack([tk["px"][rows], tk["py"][rows]])
+            dist = np.linalg.norm(pos - people[p], axis=1)
+            j = int(np.argmin(dist))
+            if dist[j] > match_radius:
+                continue
+            out.recalled_scans += 1
+            r = rows[j]
+            err = pos[j] - people[p]
+            dv = np.array([tk["vx"][r], tk["vy"][r]]) - vel[i, p]
+            cov = np.array([[tk["c00"][r], tk["c01"][r]], [tk["c10"][r], tk["c11"][r]]])
+            out.position_sq_errors.append(float(err @ err))
+            out.velocity_sq_errors.append(float(dv @ dv))
+            out.mahalanobis_d2.append(float(err @ np.linalg.solve(cov, err)))
+    return out
