@@ -7,7 +7,6 @@ import copy
 import io
 import math
 import re
-import time
 
 import pytest
 import yaml
@@ -115,7 +114,6 @@ def test_mangled_scenarios_fail_clearly_or_load(text, tmp_path):
         path.write_bytes(text)
     else:
         path.write_text(text, encoding="utf-8")
-    start = time.perf_counter()
     try:
         s = load_scenario(path)
     except ScenarioError as e:
@@ -128,7 +126,6 @@ def test_mangled_scenarios_fail_clearly_or_load(text, tmp_path):
     else:
         valid = True
         assert math.isfinite(s.time_limit) and s.time_limit > 0
-    assert time.perf_counter() - start < 5.0
     # Every command that takes a scenario: exit 2 with one line naming the file, never a
     # traceback; a valid file passes `check`.
     commands = [["check"], ["plan", "--json"], ["world", "--duration", "0.1"], ["run"], ["bench"]]

@@ -3,7 +3,6 @@
 import dataclasses as dc
 import itertools
 import json
-import time
 
 import numpy as np
 import pytest
@@ -103,12 +102,12 @@ robot: {start: [1.0, 4.0, 0.0], goal: [8.0, 4.0]}
 """
 
 
-def test_walled_off_goal_is_no_path_quickly():
-    start = time.perf_counter()
+def test_walled_off_goal_is_no_path_without_sampling():
+    """The connectivity check answers before any tree grows (no samples, no nodes)."""
     report = plan_on_scenario(scenario_from_string(ENCLOSED))
-    assert time.perf_counter() - start < 1.0
     assert report.status == "no_path"
     assert "not connected" in report.result.reason
+    assert report.result.samples == 0 and report.result.nodes_used == 0
 
 
 def test_start_or_goal_inside_an_obstacle():
@@ -122,12 +121,10 @@ def test_start_or_goal_inside_an_obstacle():
         occ[ij[1] - 2 : ij[1] + 3, ij[0] - 2 : ij[0] + 3] = True
     blocked = ClearanceMap.from_occupancy(occ, cmap.origin, cmap.resolution)
     kwargs = dict(robot_radius=0.177, kappa_max=KAPPA, rng=rng_for(0, "planner", 0))
-    start = time.perf_counter()
     r = plan_path(np.array([1.0, 4.0, 0.0]), np.array([5.0, 4.0]), blocked, P.planner, **kwargs)
-    assert r.status == "start_in_obstacle"
+    assert r.status == "start_in_obstacle" and r.samples == 0
     r = plan_path(np.array([5.0, 4.0, 0.0]), np.array([9.0, 4.0]), blocked, P.planner, **kwargs)
-    assert r.status == "goal_in_obstacle"
-    assert time.perf_counter() - start < 1.0
+    assert r.status == "goal_in_obstacle" and r.samples == 0
 
 
 CLUTTER = """
