@@ -2,7 +2,8 @@
 cluttered rooms (never used for tuning) and the stress suite.
 
     python benchmarks/perception_clutter.py --out DIR [--rooms 20] [--first-seed 5000]
-        [--seeds 1] [--no-stress] [--methods gvo_rrt] [--jobs 2] [--profile P] [--set F=V ...]
+        [--seeds 1] [--first-episode-seed 0] [--no-stress] [--methods gvo_rrt] [--jobs 2]
+        [--profile P] [--set F=V ...]
     python benchmarks/perception_clutter.py --out DIR --report
 
 Writes ``--rooms`` random rooms (``drake_nav.rooms.random_room``, seeds ``--first-seed`` on:
@@ -103,6 +104,7 @@ def main() -> None:
     p.add_argument("--rooms", type=int, default=20)
     p.add_argument("--first-seed", type=int, default=5000)
     p.add_argument("--seeds", type=int, default=1, help="episode seeds per scenario (1)")
+    p.add_argument("--first-episode-seed", type=int, default=0, help="the first episode seed")
     p.add_argument("--no-stress", dest="stress", action="store_false", help="rooms only")
     p.add_argument("--methods", default="gvo_rrt")
     p.add_argument("--jobs", type=int, default=2)
@@ -130,7 +132,12 @@ def main() -> None:
             overrides=args.set,
             progress=sys.stderr.isatty(),
         )
-        run_bench([*paths, *(["stress"] if args.stress else [])], runs=args.seeds, **common)
+        run_bench(
+            [*paths, *(["stress"] if args.stress else [])],
+            runs=args.seeds,
+            first_seed=args.first_episode_seed,
+            **common,
+        )
     report(out)
 
 

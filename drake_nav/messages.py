@@ -1,4 +1,4 @@
-"""The frozen dataclasses carried on drake_nav's abstract ports (DESIGN.md's port table).
+"""The frozen dataclasses carried on drake_nav's abstract ports (README, Architecture).
 
 Each message checks its invariants on construction (shapes, dtypes, finiteness where required)
 and stores read-only numpy copies of its arrays, so a value read from a Drake Context cannot be
@@ -144,6 +144,9 @@ class Clusters:
         radii: (K,) m, each arc's own estimate of the person's radius (NaN: too short to tell).
         radius_vars: (K,) m^2, its variance (inf: too short to tell).
         t: s, time of the scan.
+        seen_free: (K,) bool, most of the cluster's returns fell on cells the map had seen
+            free before the scan: evidence that a person walked there (default: all True, no
+            evidence either way).
     """
 
     centroids: np.ndarray
@@ -154,6 +157,7 @@ class Clusters:
     radii: np.ndarray | None = None
     radius_vars: np.ndarray | None = None
     t: float = 0.0
+    seen_free: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         c = "Clusters"
@@ -169,6 +173,8 @@ class Clusters:
         radius_vars = np.full(n, np.inf) if self.radius_vars is None else self.radius_vars
         arrays["radii"] = _array("radii", c, radii, float, (-1,), False)
         arrays["radius_vars"] = _array("radius_vars", c, radius_vars, float, (-1,), False)
+        free = np.ones(n, bool) if self.seen_free is None else self.seen_free
+        arrays["seen_free"] = _array("seen_free", c, free, bool, (-1,), False)
         if np.any(arrays["radius_vars"] <= 0) or np.any(np.isnan(arrays["radius_vars"])):
             raise MessageError(f"{c}.radius_vars: must be > 0 (inf: unknown)")
         _same_length(c, **arrays)

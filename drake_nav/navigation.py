@@ -1,6 +1,6 @@
 """The navigation diagram: world + sensors + perception + planner/follower + GVO + controller.
 
-``build_navigation_diagram(scenario, method="gvo_rrt", seed=0)`` wires, per DESIGN.md:
+``build_navigation_diagram(scenario, method="gvo_rrt", seed=0)`` wires (README, Architecture):
 
     world (MultibodyPlant + SceneGraph) -> Odometry (robot_pose, robot_velocity)
                                         -> Lidar2D (scan) -> LidarClusterer <-> KalmanTracker

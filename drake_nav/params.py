@@ -143,6 +143,16 @@ class ClustererParams(_Validated):
     log_odds_occupied: float = num(0.5, gt=0.0)  # above this a cell is occupied (the planner)
     log_odds_explained: float = num(2.0, gt=0.0)  # above this a cell explains a return as static
     log_odds_max: float = num(3.5, gt=0.0)  # log-odds clamp (keeps the map able to clear)
+    # a cluster stood on floor seen free when free_share of its returns fell on cells with
+    # log-odds <= -free_log_odds (chosen: 1.0 = three beams through a cell at log_odds_miss
+    # 0.4; 0.6 = more than a static surface's range noise spills into the free cell in front):
+    # the tracker's evidence of motion (TrackerParams.free_space_evidence)
+    free_log_odds: float = num(1.0, gt=0.0)
+    free_share: float = num(0.6, gt=0.0, le=1.0)
+    # the pose estimate's white noise (odometry position and yaw std) is added to each fitted
+    # centre's covariance (False: the fit's own only): with a noisy pose the walls "walked"
+    # and the 95% ellipse held 29% of the true positions (stress_odometry_noise)
+    pose_uncertainty: bool = True
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.log_odds_occupied >= self.log_odds_max:
@@ -185,6 +195,18 @@ class TrackerParams(_Validated):
     # deleted after 1 s unseen, and the robot moved off into them
     coast_unseen: bool = False
     unseen_max_std: float = num(1.0, gt=0.0)  # m, an unseen track's position std limit (chosen)
+    # a track is flagged moving only after motion_evidence of its measurements stood where
+    # the map had seen free floor (False: a significant speed suffices): on cluttered rooms
+    # 65% of moving track-scans were phantoms on newly revealed block corners and edges
+    free_space_evidence: bool = True
+    # a confirmed track hidden behind something nearer (every beam across it returns short of
+    # it) coasts without counting misses until its position std exceeds unseen_max_std (False:
+    # missed, deleted after max_misses): a walker behind a block lost its track within 1 s
+    # and came back as a new, not yet moving, one. Off: on the development rooms it kept
+    # phantoms alive (moving track-scans with no person near: 23.5% -> 34.2%) and did not
+    # raise the recall (92.8% -> 92.9%); see docs/perception.md
+    coast_occluded: bool = False
+    motion_evidence: int = num(2, ge=1)  # measurements on seen-free floor (chosen)
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted

@@ -6,8 +6,9 @@ A profile is a set of parameter values applied over a scenario's own parameters:
 - ``paper``: the paper's method as written: Algorithm 1 (``PlannerParams.PAPER_SWITCHES``,
   no standing berth), Algorithm 3 (every GVO addition off, no margins beyond the bodies, the
   static range shrunk along a planned path) and the plain Kalman filter (no maneuver step, no
-  re-acquisition). Sensors, the platform, the follower and the perception's clustering are
-  the same in both.
+  re-acquisition, no evidence of motion from seen-free floor) over clusters whose covariance
+  is the circle fit's alone (no pose uncertainty). Sensors, the platform, the follower and the
+  rest of the perception's clustering are the same in both.
 
 An override is ``SECTION.FIELD=VALUE`` (``gvo.p_th=0.2``, ``gvo.acceleration_window=null``,
 ``planner.grid_route=true``), applied after the profile, checked like a scenario file's
@@ -54,7 +55,14 @@ PAPER: dict[str, dict[str, Any]] = {
         "full_propagation": False,
         "path_static_range": True,
     },
-    "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
+    "clusterer": {"pose_uncertainty": False},
+    "tracker": {
+        "maneuver": False,
+        "reacquire": False,
+        "coast_unseen": False,
+        "free_space_evidence": False,
+        "coast_occluded": False,
+    },
 }
 
 #: Profile name -> its values (``default`` changes nothing).

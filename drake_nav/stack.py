@@ -28,6 +28,7 @@ def add_perception(
             params.lidar.period,
             params.lidar.noise_std,
             params.tracker,
+            pose_std=(params.odometry.position_noise_std, params.odometry.yaw_noise_std),
         ),
     )
     tracker = builder.AddNamedSystem(
@@ -45,4 +46,5 @@ def add_perception(
     builder.Connect(tracker.GetOutputPort("tracks"), clusterer.GetInputPort("tracks"))
     builder.Connect(clusterer.GetOutputPort("clusters"), tracker.GetInputPort("clusters"))
     builder.Connect(odometry.GetOutputPort("robot_pose"), tracker.GetInputPort("robot_pose"))
+    builder.Connect(lidar.GetOutputPort("scan"), tracker.GetInputPort("scan"))
     return clusterer, tracker

@@ -201,10 +201,13 @@ def test_in_a_crowd_without_a_safe_action_the_robot_brakes_rather_than_runs():
     simulator's ground truth, whenever anyone touches it, and it never comes near the
     platform's top speed (it peaks at 1.29 m/s, dodging with time in hand). The trailing
     reach (on by default since, and not what this test is about) is off: with it the
-    episode takes another course (seed 9: the robot at rest when touched)."""
+    episode takes another course (seed 9: the robot at rest when touched). So is the tracker's
+    evidence of motion (``free_space_evidence``, newer than this test): with it the walkers
+    are flagged later and the episode takes another course (seed 9: touched at 0.1007 m/s)."""
     s = load_scenario("stress_crowd_random")
     assert s.params.gvo.brake_aware_fallback
     s.params.gvo = dc.replace(s.params.gvo, reaction_time=0.0)
+    s.params.tracker = dc.replace(s.params.tracker, free_space_evidence=False)
     result = run_episode(s, "gvo_rrt", seed=9)
     assert result.outcome in ("success", "collision")
     assert result.impact_speed is None or result.impact_speed <= 0.1

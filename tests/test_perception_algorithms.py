@@ -457,3 +457,123 @@ def test_a_walker_in_the_blind_sector_coasts_only_with_coast_unseen(coast):
         assert gone > 10 + P.max_misses + 10
     else:
         assert gone == 10 + P.max_misses
+
+
+# --- evidence of motion: seen-free floor ------------------------------------------------------
+
+
+def test_seen_free_is_most_returns_on_cells_seen_free():
+    from drake_nav.algorithms.clustering import MapGrid, seen_free
+
+    grid = MapGrid.around([0.0, 0.0, 4.0, 4.0], 0.0, 0.05)
+    log_odds = np.zeros(grid.shape)
+    log_odds[:, : grid.shape[1] // 2] = -1.2  # x < 2 m: three beams passed through
+    arc = 0.25 * np.column_stack([np.cos(np.linspace(-1, 1, 10)), np.sin(np.linspace(-1, 1, 10))])
+    clusters = [
+        arc + np.array([1.0, 2.0]),  # a walker's near side on floor seen free
+        arc + np.array([3.0, 2.0]),  # a surface on cells never passed (beams stop at it)
+        np.vstack(
+            [arc[:5] + np.array([1.0, 2.0]), arc[5:] + np.array([3.0, 2.0])]
+        ),  # half and half: < 60%
+        arc + np.array([-2.0, 2.0]),  # off the grid
+        np.zeros((0, 2)),
+    ]
+    got = seen_free(clusters, log_odds, grid, level=1.0, share=0.6)
+    assert got.tolist() == [True, False, False, False, False]
+
+
+def _walk(seen, params, n=45):
+    """A target at 1 m/s along x, its measurements seen free or not; the last state."""
+    state = TrackState.empty(0.0)
+    for k in range(n):
+        z = np.array([[1.0 + k * DT, 2.0]])
+        state = tracker_step(state, k * DT, z, R[None], params, seen_free=np.array([seen]))
+    return state
+
+
+def test_a_track_moves_only_on_floor_seen_free():
+    """A cluster sliding at 1 m/s over never-seen cells (a block's edge being revealed) is
+    not flagged moving; over seen-free floor it is; without the switch, either is."""
+    on = TrackerParams(free_space_evidence=True, motion_evidence=2)
+    assert _walk(True, on).moving.tolist() == [True]
+    assert _walk(False, on).moving.tolist() == [False]
+    assert _walk(False, dc.replace(on, free_space_evidence=False)).moving.tolist() == [True]
+    assert _walk(True, on).evidence.tolist() == [45]
+
+
+def test_clusters_seen_free_defaults_to_no_evidence_either_way():
+    from drake_nav.messages import Clusters, MessageError
+
+    args = (np.zeros((2, 2)), np.zeros(2), np.ones(2, int), np.zeros((2, 2)), np.zeros((2, 2, 2)))
+    assert Clusters(*args).seen_free.tolist() == [True, True]
+    assert Clusters(*args, seen_free=[True, False]).seen_free.tolist() == [True, False]
+    with pytest.raises(MessageError, match="Clusters: arrays differ in length"):
+        Clusters(*args, seen_free=[True])
+
+
+def test_pose_uncertainty_matches_sampled_pose_errors():
+    """The added covariance is what a point measured from a noisy pose scatters by: sampled
+    poses (position std 2 cm, yaw std 0.02 rad) and the point 4 m away along 30 degrees."""
+    from drake_nav.algorithms.clustering import add_pose_uncertainty
+
+    rng = np.random.default_rng(0)
+    sensor = np.array([1.0, 2.0])
+    r, bearing = 4.0, np.deg2rad(30.0)
+    truth = sensor + r * np.array([np.cos(bearing), np.sin(bearing)])
+    n = 200_000
+    dp = 0.02 * rng.standard_normal((n, 2))
+    dyaw = 0.02 * rng.standard_normal(n)
+    pts = sensor + dp + r * np.column_stack([np.cos(bearing + dyaw), np.sin(bearing + dyaw)])
+    sampled = np.cov(pts.T)
+    got = add_pose_uncertainty(truth[None], np.zeros((1, 2, 2)), sensor, 0.02, 0.02)[0]
+    np.testing.assert_allclose(got, sampled, atol=2e-5)  # entries ~ 4e-4 .. 7e-3
+    # Along the line of sight only the position noise; across it r * yaw std added.
+    u = np.array([np.cos(bearing), np.sin(bearing)])
+    assert u @ got @ u == pytest.approx(0.02**2)
+    normal = np.array([-u[1], u[0]])
+    assert normal @ got @ normal == pytest.approx(0.02**2 + (4.0 * 0.02) ** 2)
+
+
+def test_occluded_means_every_beam_across_the_person_returned_short():
+    from drake_nav.algorithms.tracking import occluded
+
+    angles = np.linspace(-np.pi / 2, np.pi / 2, 181)
+    ranges = np.full(181, np.inf)
+    ranges[80:101] = 2.0  # a block 2 m ahead, about +-10 degrees
+    people = np.array([[4.0, 0.0], [1.5, 0.0], [4.0, 2.5], [4.0, 0.6]])
+    got = occluded(people, np.full(4, 0.3), (0.0, 0.0, 0.0), angles, ranges)
+    # Behind the block; in front of it; off to the side (free beams); half behind its edge.
+    assert got.tolist() == [True, False, False, False]
+    assert not occluded(people[:1], [0.3], (0.0, 0.0, 0.0), angles, np.full(181, np.nan))[0]
+
+
+def test_a_confirmed_track_coasts_while_hidden_and_is_missed_when_not():
+    """A walker passes behind a block for 2 s (30 scans, twice max_misses): with
+    coast_occluded its track lives on (position std growing) and takes the walker back; without
+    it the track is deleted and the walker comes back under a new id."""
+    angles = np.linspace(-np.pi, np.pi, 721)
+    blocked = np.full(721, np.inf)
+    blocked[np.abs(angles) < np.deg2rad(25)] = 1.0  # a block 1 m ahead of the sensor at 0
+    sensor = (0.0, 0.0, 0.0, 2 * np.pi, 10.0)
+
+    def run(params):
+        state, ids, stds = TrackState.empty(0.0), [], []
+        for k in range(90):
+            t = k * DT
+            y = -2.0 + 1.0 * t  # walks +y at x = 3 m, behind the block for |y| < 1.4
+            hidden = abs(y) < 1.4
+            z = np.zeros((0, 2)) if hidden else np.array([[3.0, y]])
+            scan = (angles, blocked)
+            state = tracker_step(state, t, z, np.repeat(R[None], len(z), 0), params,
+                                 sensor=sensor, scan=scan)  # fmt: skip
+            if len(state):
+                ids.append(int(state.ids[0]))
+                stds.append(float(np.sqrt(state.P[0, 0, 0])))
+        return state, ids, stds
+
+    on = TrackerParams(coast_occluded=True, coast_unseen=False)
+    state, ids, stds = run(on)
+    assert set(ids) == {1} and len(state) == 1 and state.moving[0]
+    assert max(stds) > 5 * stds[0]  # it grew while hidden
+    state, ids, _ = run(dc.replace(on, coast_occluded=False))
+    assert len(set(ids)) >= 2  # deleted behind the block; the walker came back as new

@@ -114,6 +114,55 @@ def explained_by_map(
     return out
 
 
+def seen_free(
+    points: list[np.ndarray], log_odds: np.ndarray, grid: MapGrid, level: float, share: float
+) -> np.ndarray:
+    """(C,) bool: at least ``share`` of each cluster's returns fell on cells the map had seen
+    free (log-odds at most ``-level``; cells off the grid count as unknown, 0).
+
+    The evidence of motion: a person who walked somewhere stands where the beams went through
+    a moment before, so the returns of their near side fall on floor seen free. A static
+    surface's returns fall on cells no beam ever passed (beams stop at a surface), however its
+    cluster grows and its fitted centre slides as the robot reveals it; range noise spills a
+    minority of them into the free cell in front. (The fitted centre is no such cue: behind a
+    thin pillar or a small block's corner lies floor the robot saw from elsewhere.)
+    """
+    out = np.zeros(len(points), bool)
+    flat_lo = log_odds.ravel()
+    for k, pts in enumerate(points):
+        if len(pts) == 0:
+            continue
+        flat, inside = grid.flat_index(pts)
+        values = np.where(inside, flat_lo[np.where(inside, flat, 0)], 0.0)
+        out[k] = bool(np.mean(values <= -level) >= share)
+    return out
+
+
+def add_pose_uncertainty(
+    centers: np.ndarray,
+    covs: np.ndarray,
+    sensor: np.ndarray,
+    position_std: float,
+    yaw_std: float,
+) -> np.ndarray:
+    """(C, 2, 2) the covariances of world-frame points measured from an uncertain pose.
+
+    A point at range r from the sensor, measured from a pose with white position noise
+    ``position_std`` (m, per axis) and yaw noise ``yaw_std`` (rad), moves by the position error
+    and by r times the yaw error across the line of sight (first order):
+    ``cov + position_std^2 I + (r yaw_std)^2 n n^T``, n the unit normal to the line of sight.
+    """
+    centers = np.asarray(centers, float).reshape(-1, 2)
+    covs = np.asarray(covs, float).reshape(-1, 2, 2)
+    d = centers - np.asarray(sensor, float)[:2]
+    r = np.linalg.norm(d, axis=1)
+    n = np.column_stack([-d[:, 1], d[:, 0]]) / np.maximum(r, 1e-9)[:, None]
+    across = (r * yaw_std) ** 2
+    return (
+        covs + position_std**2 * np.eye(2) + across[:, None, None] * np.einsum("ki,kj->kij", n, n)
+    )
+
+
 def dbscan_labels(points: np.ndarray, eps: float, min_samples: int) -> np.ndarray:
     """DBSCAN cluster labels (K,), -1 for noise; no work when there are too few points.
 
@@ -471,6 +520,8 @@ class ScanClassification:
         radii, radius_vars: each arc's own radius estimate (m) and variance (m^2; inf when
             the arc is too short to tell).
         dynamic: (C,) bool, the cluster belongs to a moving track.
+        seen_free: (C,) bool, most of the cluster's returns fell on cells the map had seen
+            free before this scan (:func:`seen_free`), or None.
         log_odds: the updated occupancy grid.
         clustered: number of points DBSCAN saw (the work it did).
         owners: per cell, the id of the track whose returns marked it (-1: none), or None.
@@ -489,6 +540,7 @@ class ScanClassification:
     log_odds: np.ndarray
     clustered: int
     owners: np.ndarray | None = None
+    seen_free: np.ndarray | None = None
 
 
 def extends_mapped_surface(
@@ -765,13 +817,17 @@ def process_scan(
         clear_footprints(new_log_odds, grid, moving_xy, radii[track_moving] - grid.resolution)
     keep = np.array(keep, np.int64)
     n = len(fits)
+    centers = np.array([f.center for f in fits]).reshape(n, 2)
+    free = seen_free(
+        [pts[members[k]] for k in keep], log_odds, grid, params.free_log_odds, params.free_share
+    )
     return ScanClassification(
         beam_class=beam_class,
         static_points=pts[is_static],
         centroids=centroids[keep].reshape(-1, 2),
         extents=extents[keep],
         counts=counts[keep],
-        centers=np.array([f.center for f in fits]).reshape(n, 2),
+        centers=centers,
         center_covs=np.array([f.cov for f in fits]).reshape(n, 2, 2),
         radii=np.array([f.radius_meas for f in fits], float),
         radius_vars=np.array([f.radius_meas_var for f in fits], float),
@@ -779,4 +835,5 @@ def process_scan(
         log_odds=new_log_odds,
         clustered=len(sub),
         owners=new_owners,
+        seen_free=free,
     )

@@ -30,7 +30,9 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
 5. tracks significantly faster than ``max_speed`` are deleted (:func:`implausibly_fast`);
 6. :func:`moving_flags` — ``moving`` once the speed estimate is both above ``moving_speed`` and
    significant (``v^T P_v^-1 v > moving_chi2``), with hysteresis (it stays moving while the
-   speed is above half the threshold).
+   speed is above half the threshold); with ``free_space_evidence`` (beyond the paper) also
+   only once ``motion_evidence`` of the track's measurements stood where the map had seen free
+   floor (``Clusters.seen_free``): a changing centroid alone is no evidence of motion.
 """
 
 import dataclasses as dc
@@ -77,8 +79,11 @@ class TrackState:
     next_id: int = 1
     radius: np.ndarray | None = None  # (K,) m, each person's radius estimate
     radius_var: np.ndarray | None = None  # (K,) m^2
+    evidence: np.ndarray | None = None  # (K,) int, measurements that stood on seen-free floor
 
     def __post_init__(self) -> None:
+        if self.evidence is None:
+            object.__setattr__(self, "evidence", np.zeros(len(self.ids), np.int64))
         if self.radius is None:
             object.__setattr__(self, "radius", np.full(len(self.ids), 0.3))
         if self.radius_var is None:
@@ -116,6 +121,7 @@ class TrackState:
             moving=self.moving[keep],
             radius=self.radius[keep],
             radius_var=self.radius_var[keep],
+            evidence=self.evidence[keep],
         )
 
 
@@ -283,6 +289,40 @@ def in_view(positions: np.ndarray, radii: np.ndarray, sensor) -> np.ndarray:
     return (bearing + half_width <= fov / 2) & (dist + np.asarray(radii, float) <= range_max)
 
 
+def occluded(
+    positions: np.ndarray,
+    radii: np.ndarray,
+    pose,
+    angles: np.ndarray,
+    ranges: np.ndarray,
+    margin: float = 0.1,
+) -> np.ndarray:
+    """(K,) bool: every beam across each person (centre, radius) returned nearer than the
+    person's near side less ``margin``: something stands between the lidar and them.
+
+    ``pose``: the sensor's (x (m), y (m), yaw (rad)); ``angles``, ``ranges``: the scan (sensor
+    frame, angles increasing). A beam with no return (inf, NaN) sees past: not occluded. A
+    person outside the scan's angles is not occluded (see :func:`in_view`).
+    """
+    x, y, yaw = (float(v) for v in pose[:3])
+    angles = np.asarray(angles, float)
+    ranges = np.asarray(ranges, float)
+    rel = np.asarray(positions, float).reshape(-1, 2) - [x, y]
+    radii = np.asarray(radii, float).reshape(-1)
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - yaw
+    bearing = np.arctan2(np.sin(bearing), np.cos(bearing))
+    half = np.arcsin(np.clip(radii / np.maximum(dist, 1e-9), 0.0, 1.0))
+    out = np.zeros(len(rel), bool)
+    near = np.where(np.isfinite(ranges) & (ranges > 0), ranges, np.inf)
+    for k in range(len(rel)):
+        lo, hi = np.searchsorted(angles, [bearing[k] - half[k], bearing[k] + half[k]])
+        if hi <= lo or lo == 0 or hi >= len(angles):
+            continue  # between two beams, or at the scan's edge
+        out[k] = bool(np.all(near[lo:hi] < dist[k] - radii[k] - margin))
+    return out
+
+
 def implausibly_fast(state: TrackState, params: TrackerParams) -> np.ndarray:
     """(K,) bool: the speed estimate is above max_speed and significant — no walking person
     moves so fast; such tracks come from clutter (e.g. a wall beside a robot that spins)."""
@@ -303,6 +343,8 @@ def moving_flags(state: TrackState, params: TrackerParams) -> np.ndarray:
     Pv = state.P[:, 2:, 2:]
     significance = np.einsum("ki,kij,kj->k", v, np.linalg.inv(Pv), v)
     start = (speed > params.moving_speed) & (significance > params.moving_chi2)
+    if params.free_space_evidence:
+        start &= state.evidence >= params.motion_evidence
     keep = state.moving & (speed > 0.5 * params.moving_speed)
     return start | keep
 
@@ -332,6 +374,8 @@ def tracker_step(
     radius_vars: np.ndarray | None = None,
     radius_prior: tuple[float, float] = (0.3, 0.05),
     sensor: tuple | None = None,
+    seen_free: np.ndarray | None = None,
+    scan: tuple | None = None,
 ) -> TrackState:
     """One scan: predict to ``t``, associate and update, coast, spawn, prune, flag moving.
 
@@ -345,14 +389,20 @@ def tracker_step(
         radius_prior: (m, m) population mean and standard deviation of a person's radius.
         sensor: the lidar at the scan, (x (m), y (m), yaw (rad), fov (rad), range_max (m)),
             for ``params.coast_unseen`` (None: every unassociated track is a miss).
+        seen_free: (C,) bool, each measurement's returns fell on floor the map had seen free
+            (the evidence of motion of ``params.free_space_evidence``; None: all True).
+        scan: (angles (N,) rad, ranges (N,) m) of this scan in the sensor frame, with
+            ``sensor``, for ``params.coast_occluded`` (None: no occlusion reasoning).
     """
     z = np.asarray(z, float).reshape(-1, 2)
     R = np.asarray(R, float).reshape(-1, 2, 2)
     n_z = len(z)
     radii = np.full(n_z, np.nan) if radii is None else np.asarray(radii, float)
     radius_vars = np.full(n_z, np.inf) if radius_vars is None else np.asarray(radius_vars, float)
+    seen_free = np.ones(n_z, bool) if seen_free is None else np.asarray(seen_free, bool)
     good = np.all(np.isfinite(z), axis=1) & np.all(np.isfinite(R), axis=(1, 2))
     z, R, radii, radius_vars = z[good], R[good], radii[good], radius_vars[good]
+    seen_free = seen_free[good]
     prior = state
     state = predict_tracks(state, t, params)
     maneuver, P_gate = None, None
@@ -379,7 +429,9 @@ def tracker_step(
         r_mean[rows], r_var[rows] = fuse_radius(
             r_mean[rows], r_var[rows], radii[cols], radius_vars[cols], params.radius_floor_std**2
         )
-        state = dc.replace(state, radius=r_mean, radius_var=r_var)
+        evidence = state.evidence.copy()
+        evidence[rows] += seen_free[cols]
+        state = dc.replace(state, radius=r_mean, radius_var=r_var, evidence=evidence)
     misses = state.misses.copy()
     unseen = np.zeros(len(state), bool)
     if params.coast_unseen and sensor is not None and len(lost):
@@ -392,6 +444,14 @@ def tracker_step(
         )
         unseen[lost[out]] = True
         lost = lost[~out]
+    if params.coast_occluded and sensor is not None and scan is not None and len(lost):
+        # Beyond the paper: a confirmed track hidden behind something nearer (every beam
+        # across it returned short of it) is not missed, it coasts as an unseen one does.
+        lost = np.asarray(lost, np.int64)
+        hid = occluded(state.x[lost, :2], state.radius[lost], sensor[:3], scan[0], scan[1])
+        hid &= state.confirmed(params)[lost]
+        unseen[lost[hid]] = True
+        lost = lost[~hid]
     misses[lost] += 1
     state = dc.replace(state, misses=misses)
     if len(new):
@@ -419,6 +479,7 @@ def tracker_step(
             next_id=state.next_id + n,
             radius=np.concatenate([state.radius, r0]),
             radius_var=np.concatenate([state.radius_var, v0r]),
+            evidence=np.concatenate([state.evidence, seen_free[new].astype(np.int64)]),
         )
     confirmed = state.confirmed(params)
     limit = np.where(confirmed, params.max_misses, params.tentative_max_misses)

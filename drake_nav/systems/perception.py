@@ -1,7 +1,7 @@
 """Perception systems: LidarClusterer and KalmanTracker (thin wrappers of the cores).
 
 Both run as periodic unrestricted updates at the scan rate, after the lidar in data-flow order
-(DESIGN.md offsets: lidar 0, clusterer +1 ms, tracker +2 ms), so a scan is clustered and tracked
+(update offsets: lidar 0, clusterer +1 ms, tracker +2 ms), so a scan is clustered and tracked
 in the same instant. Their outputs are their state: the clusterer <-> tracker loop (the
 clusterer reads the tracker's moving tracks) has no algebraic loop, and the clusterer sees the
 tracks of the previous scan, predicted to the current scan's time.
@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_nav.algorithms.clustering import MapGrid, process_scan
+from drake_nav.algorithms.clustering import MapGrid, add_pose_uncertainty, process_scan
 from drake_nav.algorithms.tracking import TrackState, tracker_step
 from drake_nav.messages import Clusters, LidarScan, StaticMap, Tracks
 from drake_nav.params import ClustererParams, TrackerParams
@@ -105,6 +105,9 @@ class LidarClusterer(LeafSystem):
         noise_std: m, the lidar's range noise (scale of the circle fit's residuals).
         tracker_params: to know which tracks are confirmed.
         offset: s, the update's offset after the scan.
+        pose_std: (m, rad) the pose estimate's white position and yaw noise (the odometry's
+            parameters), added to each fitted centre's covariance when
+            ``params.pose_uncertainty`` (:func:`add_pose_uncertainty`).
     """
 
     def __init__(
@@ -116,9 +119,11 @@ class LidarClusterer(LeafSystem):
         noise_std: float,
         tracker_params: TrackerParams,
         offset: float = CLUSTERER_OFFSET,
+        pose_std: tuple[float, float] = (0.0, 0.0),
     ):
         super().__init__()
         self._params = params
+        self._pose_std = (float(pose_std[0]), float(pose_std[1]))
         self._tracker_params = tracker_params
         self._radius_var = tracker_params.radius_floor_std**2
         self._noise_std = max(noise_std, 1e-3)
@@ -193,16 +198,20 @@ class LidarClusterer(LeafSystem):
             )
         )
         state.get_mutable_abstract_state(int(self._points)).set_value(result.static_points)
+        covs = result.center_covs
+        if self._params.pose_uncertainty and any(self._pose_std):
+            covs = add_pose_uncertainty(result.centers, covs, pose, *self._pose_std)
         state.get_mutable_abstract_state(int(self._clusters)).set_value(
             Clusters(
                 result.centroids,
                 result.extents,
                 result.counts,
                 result.centers,
-                result.center_covs,
+                covs,
                 result.radii,
                 result.radius_vars,
                 t=scan.t,
+                seen_free=result.seen_free,
             )
         )
         state.get_mutable_abstract_state(int(self._classes)).set_value(result.beam_class)
@@ -221,12 +230,15 @@ class KalmanTracker(LeafSystem):
         input_ports:
         - clusters
         - robot_pose (optional)
+        - scan (optional)
         output_ports:
         - tracks
 
     ``tracks``: :class:`~drake_nav.messages.Tracks` — every track, with ``confirmed`` and
     ``moving`` flags; consumers use the confirmed ones. ``robot_pose`` (``[x, y, yaw]``, the
-    odometry's; optional) places the lidar's field of view for ``params.coast_unseen``.
+    odometry's; optional) places the lidar's field of view for ``params.coast_unseen``;
+    with it, ``scan`` (the clusters' scan; optional) tells a track hidden behind something
+    nearer for ``params.coast_occluded``.
 
     Args:
         params: process noise (m/s^2), gates, confirmation and deletion counts.
@@ -252,6 +264,8 @@ class KalmanTracker(LeafSystem):
         self._fov, self._range_max = float(fov), float(range_max)
         self.DeclareAbstractInputPort("clusters", AbstractValue.Make(Clusters.empty(-1.0)))
         self._pose_port = self.DeclareVectorInputPort("robot_pose", 3)
+        empty_scan = LidarScan(np.full(2, np.inf), np.array([-1.0, 1.0]), t=-1.0)
+        self._scan_port = self.DeclareAbstractInputPort("scan", AbstractValue.Make(empty_scan))
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackState.empty(-1.0)))
         self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks.empty(-1.0)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -264,11 +278,20 @@ class KalmanTracker(LeafSystem):
             return
         if old.t < 0:  # first scan: start the clock
             old = TrackState.empty(clusters.t)
-        sensor = None
-        if self._params.coast_unseen and self._pose_port.HasValue(context):
+        sensor, scan = None, None
+        wants_pose = self._params.coast_unseen or self._params.coast_occluded
+        if wants_pose and self._pose_port.HasValue(context):
             pose = self._pose_port.Eval(context)
             if np.all(np.isfinite(pose)):
                 sensor = (*pose, self._fov, self._range_max)
+        if (
+            self._params.coast_occluded
+            and sensor is not None
+            and self._scan_port.HasValue(context)
+        ):
+            message: LidarScan = self._scan_port.Eval(context)
+            if abs(message.t - clusters.t) < 1e-9:  # the scan these clusters came from
+                scan = (message.angles, message.ranges)
         new = tracker_step(
             old,
             clusters.t,
@@ -279,6 +302,8 @@ class KalmanTracker(LeafSystem):
             clusters.radius_vars,
             self._radius_prior,
             sensor,
+            clusters.seen_free,
+            scan,
         )
         state.get_mutable_abstract_state(int(self._state)).set_value(new)
         state.get_mutable_abstract_state(int(self._tracks)).set_value(
