@@ -4,32 +4,19 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import SMALL
 
 from drake_nav.cli import main
 from drake_nav.episode import run_episode, write_episode
 from drake_nav.render import _COLOURS, _durations_ms, _rgb, render_run
 from drake_nav.scenario import load_scenario
 
-SMALL = """\
-time_limit: 10.0
-world:
-  bounds: [0.0, 0.0, 4.0, 3.0]
-  boxes:
-    - {center: [2.0, 0.4], size: [0.4, 0.4]}
-robot:
-  start: [0.6, 1.5, 0.0]
-  goal: [3.3, 1.5]
-pedestrians:
-  - waypoints: [[1.2, 2.5], [3.6, 2.5]]
-    speed: 0.6
-"""
-
 
 @pytest.fixture(scope="module")
 def episode(tmp_path_factory):
     """A short gvo_rrt episode with its scans kept, written to a directory."""
     d = tmp_path_factory.mktemp("render")
-    (d / "small.yaml").write_text(SMALL)
+    (d / "small.yaml").write_text(SMALL.format(limit=10.0))
     result = run_episode(load_scenario(d / "small.yaml"), "gvo_rrt", 0, scans=True)
     assert result.outcome == "success" and result.scans
     write_episode(result, d / "run")
@@ -86,7 +73,7 @@ def test_mp4_through_imageio_ffmpeg(episode, tmp_path):
 
 
 def test_run_video_shortcut(tmp_path, capsys):
-    (tmp_path / "small.yaml").write_text(SMALL)
+    (tmp_path / "small.yaml").write_text(SMALL.format(limit=10.0))
     video = tmp_path / "v.gif"
     args = ["run", str(tmp_path / "small.yaml"), "--out", str(tmp_path / "r")]
     assert main([*args, "--video", str(video), "--scans"]) == 0

@@ -17,30 +17,8 @@ from drake_nav.cli import main
 from drake_nav.profiles import OverrideError
 from drake_nav.sweep import combination_slug, parse_sets
 
-SMALL = """\
-time_limit: 10.0
-world:
-  bounds: [0.0, 0.0, 4.0, 3.0]
-  boxes:
-    - {center: [2.0, 0.4], size: [0.4, 0.4]}
-robot:
-  start: [0.6, 1.5, 0.0]
-  goal: [3.3, 1.5]
-pedestrians:
-  - waypoints: [[1.2, 2.5], [3.6, 2.5]]
-    speed: 0.6
-    start_time_jitter: 1.0
-"""
-
 #: Columns that depend on the machine's load, not on the episode.
 WALL_CLOCK = ("wall_time_s", "control_p50_ms", "control_p99_ms", "planner_max_ms")
-
-
-@pytest.fixture
-def small(tmp_path):
-    path = tmp_path / "small.yaml"
-    path.write_text(SMALL)
-    return path
 
 
 def _rows(path):
