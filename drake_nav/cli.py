@@ -239,9 +239,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     record = _output_file("--record", args.record, ".html", args.force) if args.record else None
     video = None
     if args.video:
-        from drake_nav.render import _check_output
+        from drake_nav.render import check_video_path
 
-        video = _check_output(args.video)
+        video = check_video_path(args.video)
         if video.exists() and not args.force:
             raise ConfigError(None, "--video", str(video), "exists: use --force to overwrite it")
     meshcat = None

@@ -22,7 +22,7 @@ import numpy as np
 from drake_nav.plots import ELLIPSE_68_D2, _columns, _ellipse_axes, _plt, draw_static, load_run
 from drake_nav.validation import ConfigError
 
-__all__ = ["VIDEO_SUFFIXES", "render_run"]
+__all__ = ["VIDEO_SUFFIXES", "check_video_path", "render_run"]
 
 #: The formats ``render`` writes, by file suffix.
 VIDEO_SUFFIXES = (".gif", ".mp4")
@@ -130,7 +130,12 @@ class _Writer:
         self.tmp.unlink(missing_ok=True)
 
 
-def _check_output(path: "str | Path") -> Path:
+def check_video_path(path: "str | Path") -> Path:
+    """``path`` as a Path when its suffix names a format this machine can write.
+
+    Raises:
+        ConfigError: another suffix, or ``.mp4`` without imageio-ffmpeg (naming the extra).
+    """
     path = Path(path)
     if path.suffix.lower() not in VIDEO_SUFFIXES:
         raise ConfigError(
@@ -187,7 +192,7 @@ def render_run(
         raise ConfigError(None, "--fps", fps, "must be a number from 1 to 60")
     if not (isinstance(dpi, int) and 20 <= dpi <= 400):
         raise ConfigError(None, "--dpi", dpi, "must be an integer from 20 to 400")
-    out = _check_output(out)
+    out = check_video_path(out)
     run = load_run(run_dir)
     scans = None
     if scan:
