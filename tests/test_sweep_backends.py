@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from drake_nav.bench import RESULT_COLUMNS, read_results, run_bench
+from drake_nav.bench import _error_row, read_results, run_bench
 from drake_nav.cli import main
 from drake_nav.profiles import OverrideError
 from drake_nav.sweep import combination_slug, parse_sets
@@ -30,18 +30,9 @@ def _rows(path):
 
 
 def _fake_row(job) -> dict:
-    row = dict.fromkeys(RESULT_COLUMNS)
-    row.update(
-        scenario=job.scenario,
-        method=job.method,
-        profile=job.profile,
-        seed=job.seed,
-        outcome="success",
-        sim_time_s=float(job.seed),
-        wall_time_s=0.0,
-        error="",
-        sweep=job.sweep,
-    )
+    """A finished episode's row without the episode: the bench's own row for the job."""
+    row = _error_row(job, "", 0.0)
+    row.update(outcome="success", sim_time_s=float(job.seed))
     return row
 
 
