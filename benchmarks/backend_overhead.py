@@ -22,7 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from drake_nav.bench import _Appender, read_results, run_bench
+from drake_nav.bench import run_bench
+from drake_nav.results_file import _Appender, read_results
 
 #: Columns that depend on the machine's load, not on the episode.
 WALL_CLOCK = ("wall_time_s", "control_p50_ms", "control_p99_ms", "planner_max_ms")

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_nav.bench import wilson
+from drake_nav.summary import wilson
 
 #: Impact speeds (m/s) above this count as collisions the robot drove into.
 FAST = 0.1

@@ -65,7 +65,7 @@ def _line(name, pooled, extra=""):
 
 
 def report(out: Path) -> None:
-    from drake_nav.bench import read_results
+    from drake_nav.results_file import read_results
 
     rows, _ = read_results(out / "bench" / "results.csv")
     groups: dict = {}

@@ -21,9 +21,10 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-import drake_nav.algorithms.clustering as clustering
+import drake_nav.algorithms.occupancy as occupancy
 from drake_nav import scenario_from_string
-from drake_nav.algorithms.clustering import MapGrid, process_scan
+from drake_nav.algorithms.clustering import process_scan
+from drake_nav.algorithms.occupancy import MapGrid
 from drake_nav.algorithms.tracking import TrackState, tracker_step
 from drake_nav.open_loop import build_open_loop_diagram
 from drake_nav.systems.perception import clusterer_track_inputs, tracks_message
@@ -72,7 +73,7 @@ def main() -> None:
     log_odds = np.zeros(grid.shape)
     state = TrackState.empty(0.0)
     map_time = [0.0]
-    original = clustering.update_log_odds
+    original = occupancy.update_log_odds
 
     def timed_update(*a, **kw):
         start = time.perf_counter()
@@ -80,7 +81,7 @@ def main() -> None:
         map_time[0] += time.perf_counter() - start
         return out
 
-    clustering.update_log_odds = timed_update
+    occupancy.update_log_odds = timed_update
     rows = []
     for scan, pose in zip(scans, poses, strict=True):
         xy, moving, settled, radius, claim, _ids = clusterer_track_inputs(

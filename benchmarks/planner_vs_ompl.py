@@ -38,7 +38,8 @@ import time
 
 import numpy as np
 
-from drake_nav.algorithms.rrt_star import grid_plan, plan_path, sample_distance
+from drake_nav.algorithms.clearance import sample_distance
+from drake_nav.algorithms.rrt_star import grid_plan, plan_path
 from drake_nav.params import PlannerParams
 from drake_nav.scenario import scenario_from_string, static_distance
 from drake_nav.seeding import rng_for

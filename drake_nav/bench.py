@@ -11,26 +11,31 @@ starts over). Each episode's files go to ``DIR/runs/SCENARIO_METHOD_SEED/``; the
 (``summary.md``, ``summary.csv``) and figures (``figures/``) are rewritten at the end.
 """
 
-import csv
 import dataclasses as dc
 import hashlib
-import io
 import json
-import math
 import os
-import re
 import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
 from drake_nav.backends import BACKENDS, run_jobs
-from drake_nav.metrics import SOCIAL_METRICS
 from drake_nav.resources import builtin_scenario_names
+from drake_nav.results_file import (
+    _METRICS,
+    FAULTS,
+    OUTCOMES,
+    RESULT_COLUMNS,
+    _Appender,
+    _rewrite_results,
+    _write_atomic,
+    read_results,
+    results_header,
+)
 from drake_nav.scenario import load_scenario
+from drake_nav.summary import summarize, wilson, write_summary
 from drake_nav.sweep import combination_label, combination_slug, parse_sets
 from drake_nav.validation import ConfigError
 
@@ -48,6 +53,7 @@ __all__ = [
     "write_summary",
 ]
 
+
 #: Named sets of built-in scenarios (``drake-nav bench paper``).
 SUITES: dict[str, tuple[str, ...]] = {
     "paper": ("scene1", "scene2", "scene3", "scene4"),
@@ -58,44 +64,6 @@ SUITES: dict[str, tuple[str, ...]] = {
     # The scenarios of Francis et al. 2023 (social-force people who see the robot).
     "social": tuple(n for n in builtin_scenario_names() if n.startswith("social_")),
 }
-
-#: Episode outcomes in results.csv; ``error`` is an episode whose simulation raised.
-OUTCOMES = ("success", "collision", "timeout", "error")
-
-_METRICS = (
-    "time_to_goal",
-    "path_length",
-    "min_pedestrian_distance",
-    "min_static_clearance",
-    "personal_space_time",
-    "danger_rate",
-    "impact_speed",
-    "mean_abs_dw_dt",
-    *(m for m in SOCIAL_METRICS if m != "at_fault"),  # at_fault: a text column, below
-)
-
-#: Values of the at_fault column (empty: no collision with a person).
-FAULTS = ("robot", "person")
-
-#: Columns of results.csv (floats; empty = not applicable, e.g. time_to_goal of a collision).
-RESULT_COLUMNS = (
-    "scenario",
-    "method",
-    "profile",
-    "seed",
-    "outcome",
-    *_METRICS,
-    "control_p50_ms",
-    "control_p99_ms",
-    "planner_max_ms",
-    "sim_time_s",
-    "wall_time_s",
-    "at_fault",
-    "error",
-)
-
-#: The numeric columns of results.csv (empty: not applicable).
-_NUMBER_COLUMNS = tuple(c for c in RESULT_COLUMNS[5:] if c not in ("at_fault", "error"))
 
 
 @dc.dataclass(frozen=True)
@@ -148,14 +116,6 @@ def expand_scenarios(names: Sequence[str]) -> list:
 
 def _digest(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return "nan" if math.isnan(v) else f"{v:.6g}"
-    return str(v)
 
 
 def _row_from_result(job: BenchJob, result) -> dict:
@@ -215,171 +175,6 @@ def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
         return _row_from_result(job, result)
     except Exception as e:  # reported in the row, counted as an `error` outcome
         return _error_row(job, f"{type(e).__name__}: {e}", time.perf_counter() - start)
-
-
-# ---------------------------------------------------------------------------------------------
-# results.csv
-
-
-def _header(swept: Sequence[str] = ()) -> str:
-    """results.csv's header: RESULT_COLUMNS, then one column per swept SECTION.FIELD."""
-    return ",".join((*RESULT_COLUMNS, *swept))
-
-
-def _csv_line(row: dict, swept: Sequence[str] = ()) -> str:
-    values = dict(row.get("sweep", ()))
-    buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerow(
-        [_fmt(row.get(c)) for c in RESULT_COLUMNS] + [values.get(f, "") for f in swept]
-    )
-    return buf.getvalue()
-
-
-_SWEPT_COLUMN = re.compile(r"^[a-z_]+\.[a-z_0-9]+$")
-
-
-def results_header(path: "str | Path") -> tuple[str, ...] | None:
-    """The swept SECTION.FIELD columns of a results.csv (after RESULT_COLUMNS), or None when
-    the file is missing or empty."""
-    path = Path(path)
-    if not path.exists():
-        return None
-    with open(path, encoding="utf-8", errors="replace") as f:
-        head = f.readline().rstrip("\n")
-    names = head.split(",")
-    if not head or names[: len(RESULT_COLUMNS)] != list(RESULT_COLUMNS):
-        return None
-    return tuple(names[len(RESULT_COLUMNS) :])
-
-
-def _parse_row(fields: list, swept: Sequence[str] = ()) -> dict:
-    """One results.csv record as a typed row; ValueError says what is wrong."""
-    n = len(RESULT_COLUMNS) + len(swept)
-    if len(fields) != n:
-        raise ValueError(f"{len(fields)} fields, expected {n}")
-    raw = dict(zip(RESULT_COLUMNS, fields[: len(RESULT_COLUMNS)], strict=True))
-    if not raw["scenario"] or not raw["method"]:
-        raise ValueError("empty scenario or method")
-    row: dict = {"scenario": raw["scenario"], "method": raw["method"], "profile": raw["profile"]}
-    try:
-        row["seed"] = int(raw["seed"])
-    except ValueError:
-        raise ValueError(f"seed = {raw['seed']!r} is not an integer") from None
-    if raw["outcome"] not in OUTCOMES:
-        raise ValueError(f"outcome = {raw['outcome']!r} is not one of {', '.join(OUTCOMES)}")
-    row["outcome"] = raw["outcome"]
-    for c in _NUMBER_COLUMNS:
-        if raw[c] == "":
-            row[c] = None
-            continue
-        try:
-            row[c] = float(raw[c])
-        except ValueError:
-            raise ValueError(f"{c} = {raw[c]!r} is not a number") from None
-    if row["outcome"] != "error" and row["sim_time_s"] is None:
-        raise ValueError("sim_time_s is empty")
-    if raw["at_fault"] not in ("", *FAULTS):
-        raise ValueError(f"at_fault = {raw['at_fault']!r} is not one of {', '.join(FAULTS)}")
-    row["at_fault"] = raw["at_fault"] or None
-    row["error"] = raw["error"]
-    values = fields[len(RESULT_COLUMNS) :]
-    if any(not v for v in values):
-        raise ValueError("a swept parameter's column is empty")
-    row["sweep"] = tuple(zip(swept, values, strict=True))
-    return row
-
-
-def read_results(path: "str | Path", *, warn: Callable[[str], None] | None = None):
-    """Read results.csv: (rows keyed by (scenario, method, seed, sweep), corrupt (line
-    number, text, reason) list). ``sweep`` is the row's ((SECTION.FIELD, value), ...) of a
-    parameter sweep, ``()`` without one. A duplicate key keeps the first row and counts the
-    rest as corrupt."""
-    path = Path(path)
-    rows: dict = {}
-    bad: list = []
-    if not path.exists():
-        return rows, bad
-    data = path.read_bytes()
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        text = data.decode("utf-8", errors="replace")
-    lines = text.split("\n")
-    torn = lines[-1] != ""  # the last write did not finish its line
-    if not torn:
-        lines = lines[:-1]
-    swept = results_header(path) or ()
-    if any(not _SWEPT_COLUMN.match(name) for name in swept):
-        raise ConfigError(
-            str(path), "(header)", lines[0][:80], "columns after error must be SECTION.FIELD"
-        )
-    if lines and lines[0] != _header(swept) and lines[0].startswith("scenario,method,"):
-        raise ConfigError(
-            str(path),
-            "(header)",
-            lines[0][:80],
-            "written by an earlier drake-nav (other columns): use --force to start over or "
-            "another --out",
-        )
-    if not lines or lines[0] != _header(swept):
-        head = lines[0] if lines else ""
-        raise ConfigError(
-            str(path),
-            "(header)",
-            head[:80],
-            f"not a drake-nav results file (expected {','.join(RESULT_COLUMNS[:4])},...)",
-        )
-    for number, line in enumerate(lines[1:], start=2):
-        try:
-            if torn and number == len(lines):
-                raise ValueError("incomplete last line (the bench was interrupted mid-write)")
-            fields = next(csv.reader([line]))
-            row = _parse_row(fields, swept)
-            key = (row["scenario"], row["method"], row["seed"], row["sweep"])
-            if key in rows:
-                raise ValueError(f"duplicate of an earlier row for {key}")
-            rows[key] = row
-        except (ValueError, csv.Error, StopIteration) as e:
-            bad.append((number, line, str(e) or type(e).__name__))
-            if warn is not None:
-                warn(f"{path}:{number}: corrupt row ({e}): {line[:60]!r}")
-    return rows, bad
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def _rewrite_results(path: Path, rows: dict, bad: list, swept: Sequence[str] = ()) -> None:
-    """Set corrupt lines aside in results.rejected.csv and rewrite results.csv without them."""
-    rejected = path.with_name("results.rejected.csv")
-    with open(rejected, "a", encoding="utf-8") as f:
-        for number, line, reason in bad:
-            f.write(f"# line {number}: {reason}\n{line}\n")
-    body = "".join(_csv_line(r, swept) for r in rows.values())
-    _write_atomic(path, _header(swept) + "\n" + body)
-
-
-class _Appender:
-    """Appends rows to results.csv: one ``os.write`` per row on O_APPEND, then fsync."""
-
-    def __init__(self, path: Path, swept: Sequence[str] = ()):
-        self._swept = tuple(swept)
-        if not path.exists():
-            _write_atomic(path, _header(self._swept) + "\n")
-        self._fd = os.open(path, os.O_WRONLY | os.O_APPEND)
-
-    def append(self, row: dict) -> None:
-        os.write(self._fd, _csv_line(row, self._swept).encode("utf-8"))
-        os.fsync(self._fd)
-
-    def close(self) -> None:
-        os.close(self._fd)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -549,31 +344,9 @@ def run_bench(
             (``runs/.../scans.npz``, about 1.5 MB per 17 s; for ``render --scan`` and
             perception scoring).
     """
-    from drake_nav.navigation import METHODS
-
     stream = stream or sys.stderr
     methods = list(dict.fromkeys(methods))
-    if not methods:
-        raise ConfigError(None, "--methods", "", "name at least one method")
-    for m in methods:
-        if m not in METHODS:
-            raise ConfigError(None, "--methods", m, f"must be one of {', '.join(METHODS)}")
-    if not isinstance(runs, int) or runs < 1:
-        raise ConfigError(None, "--runs", runs, "must be an integer >= 1")
-    if not isinstance(first_seed, int) or first_seed < 0:
-        raise ConfigError(None, "--first-seed", first_seed, "must be an integer >= 0")
-    if backend not in BACKENDS:
-        raise ConfigError(None, "--backend", backend, f"must be one of {', '.join(BACKENDS)}")
-    if address is not None and backend != "ray":
-        raise ConfigError(None, "--address", address, "is for --backend ray")
-    if jobs is None and not (backend == "ray" and address is not None):
-        jobs = os.cpu_count() or 1
-    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
-        raise ConfigError(None, "--jobs", jobs, "must be an integer >= 1")
-    if backend == "ray":
-        from drake_nav.backends import import_ray
-
-        import_ray()  # not installed: the install command, before anything runs
+    jobs = _check_arguments(methods, runs, first_seed, backend, address, jobs)
     loaded = expand_scenarios(scenarios)
     if not loaded:
         raise ConfigError(None, "SCENARIO", "", "name at least one scenario")
@@ -584,40 +357,11 @@ def run_bench(
     for s in loaded:  # a bad profile or override is an error now, not in every episode
         for combination in combinations:
             configure_params(s.params, profile, sweep.overrides(combination))
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(None, "--out", str(out), "exists and is not a directory")
-    if force and out.exists():
-        for name in (
-            "results.csv",
-            "results.rejected.csv",
-            "bench.json",
-            "summary.md",
-            "summary.csv",
-        ):
-            (out / name).unlink(missing_ok=True)
-        for name in ("runs", "figures"):
-            shutil.rmtree(out / name, ignore_errors=True)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _prepare_out(Path(out), force)
     swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
     _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values)
     results_path = out / "results.csv"
-    on_file = results_header(results_path)
-    if on_file is not None and on_file != sweep.fields:
-        raise ConfigError(
-            str(results_path),
-            "(header)",
-            ",".join(on_file) or "(no swept columns)",
-            f"its swept columns are not this bench's ({', '.join(sweep.fields) or 'none'}); "
-            "use --force to start over or another --out",
-        )
-    rows, bad = read_results(results_path, warn=lambda m: stream.write(f"warning: {m}\n"))
-    if bad:
-        _rewrite_results(results_path, rows, bad, sweep.fields)
-        stream.write(
-            f"warning: {len(bad)} corrupt row(s) of {results_path} moved to "
-            f"{results_path.with_name('results.rejected.csv')}; their episodes run again\n"
-        )
+    rows = _read_resumed(results_path, sweep.fields, stream)
     wanted = [
         BenchJob(s.name, s.source, m, seed, profile, sweep.overrides(c), c, scans)
         for c in combinations
@@ -658,212 +402,71 @@ def run_bench(
     return {"rows": selected, "ran": len(todo), "summary": summary}
 
 
-# ---------------------------------------------------------------------------------------------
-# summary
+def _check_arguments(methods, runs, first_seed, backend, address, jobs) -> int | None:
+    """Every argument of :func:`run_bench` that needs no file, checked before anything runs;
+    returns the number of workers."""
+    from drake_nav.navigation import METHODS
 
-SUMMARY_COLUMNS = (
-    "scenario",
-    "method",
-    "runs",
-    "success_rate",
-    "collision_rate",
-    "timeout_rate",
-    "error_rate",
-    "success_ci_low",
-    "success_ci_high",
-    "collision_ci_low",
-    "collision_ci_high",
-    "timeout_ci_low",
-    "timeout_ci_high",
-    "robot_fault_collisions",
-    "time_to_goal_mean",
-    "time_to_goal_std",
-    "path_length_mean",
-    "min_pedestrian_distance_mean",
-    "min_pedestrian_distance_min",
-    "personal_space_time_mean",
-    "danger_rate_mean",
-    "impact_speed_max",
-    "mean_abs_dw_dt_mean",
-    "path_efficiency_mean",
-    "personal_zone_time_mean",
-    "min_time_to_collision_min",
-    "stalled_time_mean",
-    "mean_abs_jerk_mean",
-    "control_p99_ms_max",
-    "planner_max_ms_max",
-)
+    if not methods:
+        raise ConfigError(None, "--methods", "", "name at least one method")
+    for m in methods:
+        if m not in METHODS:
+            raise ConfigError(None, "--methods", m, f"must be one of {', '.join(METHODS)}")
+    if not isinstance(runs, int) or runs < 1:
+        raise ConfigError(None, "--runs", runs, "must be an integer >= 1")
+    if not isinstance(first_seed, int) or first_seed < 0:
+        raise ConfigError(None, "--first-seed", first_seed, "must be an integer >= 0")
+    if backend not in BACKENDS:
+        raise ConfigError(None, "--backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if address is not None and backend != "ray":
+        raise ConfigError(None, "--address", address, "is for --backend ray")
+    if jobs is None and not (backend == "ray" and address is not None):
+        jobs = os.cpu_count() or 1
+    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
+        raise ConfigError(None, "--jobs", jobs, "must be an integer >= 1")
+    if backend == "ray":
+        from drake_nav.backends import import_ray
+
+        import_ray()  # not installed: the install command, before anything runs
+    return jobs
 
 
-def _mean(values) -> float | None:
-    v = [x for x in values if x is not None and math.isfinite(x)]
-    return float(np.mean(v)) if v else None
-
-
-def wilson(k: int, n: int) -> tuple[float, float]:
-    """Wilson's 95% interval of a rate k / n (scipy's ``binomtest``)."""
-    from scipy.stats import binomtest
-
-    if n == 0:
-        return (0.0, 1.0)
-    ci = binomtest(k, n).proportion_ci(0.95, method="wilson")
-    return float(ci.low), float(ci.high)
-
-
-def summarize(rows: Sequence[dict]) -> list[dict]:
-    """Per (scenario, method, swept values), in first-seen order: outcome rates with Wilson 95%
-    intervals and metric statistics (``sweep``: the group's ((SECTION.FIELD, value), ...)).
-
-    ``time_to_goal`` mean and std (population, ddof 0) and ``path_efficiency`` are over
-    successes; path length and the comfort metrics over episodes that did not error;
-    ``min_pedestrian_distance_min`` is the closest any episode came to a person,
-    ``min_time_to_collision_min`` the least time to contact; ``robot_fault_collisions``
-    counts the collisions the robot drove into (``at_fault`` robot).
-    """
-    groups: dict = {}
-    for r in rows:
-        groups.setdefault((r["scenario"], r["method"], tuple(r.get("sweep", ()))), []).append(r)
-    out = []
-    for (scen, method, sweep), rs in groups.items():
-        n = len(rs)
-        rate = {o: sum(r["outcome"] == o for r in rs) / n for o in OUTCOMES}
-        ok = [r for r in rs if r["outcome"] != "error"]
-        ttg = [r["time_to_goal"] for r in rs if r["outcome"] == "success"]
-        ttg = [t for t in ttg if t is not None]
-        dmin = [
-            r["min_pedestrian_distance"] for r in ok if r["min_pedestrian_distance"] is not None
-        ]
-        impact = [r["impact_speed"] for r in ok if r["impact_speed"] is not None]
-        p99 = [r["control_p99_ms"] for r in ok if r["control_p99_ms"] is not None]
-        pmax = [r["planner_max_ms"] for r in ok if r["planner_max_ms"] is not None]
-        ci = {o: wilson(sum(r["outcome"] == o for r in rs), n) for o in OUTCOMES}
-        ttc = [r.get("min_time_to_collision") for r in ok]
-        ttc = [x for x in ttc if x is not None]
-        out.append(
-            {
-                "scenario": scen,
-                "method": method,
-                "sweep": sweep,
-                "runs": n,
-                "success_rate": rate["success"],
-                "collision_rate": rate["collision"],
-                "timeout_rate": rate["timeout"],
-                "error_rate": rate["error"],
-                "success_ci_low": ci["success"][0],
-                "success_ci_high": ci["success"][1],
-                "collision_ci_low": ci["collision"][0],
-                "collision_ci_high": ci["collision"][1],
-                "timeout_ci_low": ci["timeout"][0],
-                "timeout_ci_high": ci["timeout"][1],
-                "robot_fault_collisions": sum(r.get("at_fault") == "robot" for r in rs),
-                "time_to_goal_mean": float(np.mean(ttg)) if ttg else None,
-                "time_to_goal_std": float(np.std(ttg)) if ttg else None,
-                "path_length_mean": _mean(r["path_length"] for r in ok),
-                "min_pedestrian_distance_mean": _mean(dmin),
-                "min_pedestrian_distance_min": min(dmin) if dmin else None,
-                "personal_space_time_mean": _mean(r["personal_space_time"] for r in ok),
-                "danger_rate_mean": _mean(r["danger_rate"] for r in ok),
-                "impact_speed_max": max(impact) if impact else None,
-                "mean_abs_dw_dt_mean": _mean(r["mean_abs_dw_dt"] for r in ok),
-                "path_efficiency_mean": _mean(r.get("path_efficiency") for r in rs),
-                "personal_zone_time_mean": _mean(r.get("personal_zone_time") for r in ok),
-                "min_time_to_collision_min": min(ttc) if ttc else None,
-                "stalled_time_mean": _mean(r.get("stalled_time") for r in ok),
-                "mean_abs_jerk_mean": _mean(r.get("mean_abs_jerk") for r in ok),
-                "control_p99_ms_max": max(p99) if p99 else None,
-                "planner_max_ms_max": max(pmax) if pmax else None,
-            }
-        )
+def _prepare_out(out: Path, force: bool) -> Path:
+    """The bench directory, created; with ``force``, emptied of an earlier bench's files."""
+    if out.exists() and not out.is_dir():
+        raise ConfigError(None, "--out", str(out), "exists and is not a directory")
+    if force and out.exists():
+        for name in (
+            "results.csv",
+            "results.rejected.csv",
+            "bench.json",
+            "summary.md",
+            "summary.csv",
+        ):
+            (out / name).unlink(missing_ok=True)
+        for name in ("runs", "figures"):
+            shutil.rmtree(out / name, ignore_errors=True)
+    out.mkdir(parents=True, exist_ok=True)
     return out
 
 
-def _md(v, digits=2) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}"
-    return str(v)
-
-
-def summary_markdown(summary: Sequence[dict]) -> str:
-    """The summary as a Markdown table (rates in %, times in s, distances in m)."""
-    head = (
-        "| scenario | method | runs | success | collision (robot's fault) | timeout | error "
-        "| time to goal (s) | path (m) | path efficiency | min dist to person (m) mean / min "
-        "| intimate / personal zone (s) | min TTC (s) | stalled (s) | impact (m/s) "
-        "| control p99 (ms) |\n"
-        "|---|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
-    )
-
-    def rate(s, key):
-        lo, hi = s[f"{key}_ci_low"], s[f"{key}_ci_high"]
-        return f"{100 * s[f'{key}_rate']:.0f}% ({100 * lo:.0f}-{100 * hi:.0f})"
-
-    swept = any(s.get("sweep") for s in summary)
-    if swept:
-        head = head.replace("| method |", "| method | parameters |", 1).replace(
-            "|---|---|", "|---|---|---|", 1
+def _read_resumed(results_path: Path, fields, stream) -> dict:
+    """The rows an earlier run of this bench left in results.csv (corrupt lines set aside to
+    results.rejected.csv, their episodes to run again)."""
+    on_file = results_header(results_path)
+    if on_file is not None and on_file != fields:
+        raise ConfigError(
+            str(results_path),
+            "(header)",
+            ",".join(on_file) or "(no swept columns)",
+            f"its swept columns are not this bench's ({', '.join(fields) or 'none'}); "
+            "use --force to start over or another --out",
         )
-    lines = []
-    for s in summary:
-        params = f" {combination_label(s['sweep'])} |" if swept else ""
-        ttg = (
-            f"{s['time_to_goal_mean']:.2f} ± {s['time_to_goal_std']:.2f}"
-            if s["time_to_goal_mean"] is not None
-            else "-"
+    rows, bad = read_results(results_path, warn=lambda m: stream.write(f"warning: {m}\n"))
+    if bad:
+        _rewrite_results(results_path, rows, bad, fields)
+        stream.write(
+            f"warning: {len(bad)} corrupt row(s) of {results_path} moved to "
+            f"{results_path.with_name('results.rejected.csv')}; their episodes run again\n"
         )
-        lines.append(
-            f"| {s['scenario']} | {s['method']} |{params} {s['runs']} "
-            f"| {rate(s, 'success')} | {rate(s, 'collision')} ({s['robot_fault_collisions']}) "
-            f"| {rate(s, 'timeout')} | {100 * s['error_rate']:.0f}% | {ttg} "
-            f"| {_md(s['path_length_mean'])} | {_md(s['path_efficiency_mean'])} "
-            f"| {_md(s['min_pedestrian_distance_mean'])} "
-            f"/ {_md(s['min_pedestrian_distance_min'])} "
-            f"| {_md(s['personal_space_time_mean'])} / {_md(s['personal_zone_time_mean'])} "
-            f"| {_md(s['min_time_to_collision_min'])} | {_md(s['stalled_time_mean'])} "
-            f"| {_md(s['impact_speed_max'])} | {_md(s['control_p99_ms_max'], 1)} |"
-        )
-    return head + "\n".join(lines) + "\n"
-
-
-def write_summary(
-    summary: Sequence[dict],
-    out: "str | Path",
-    runs: int | None = None,
-    profile: str = "default",
-    overrides: Sequence[str] = (),
-) -> None:
-    """Write ``summary.md`` and ``summary.csv`` (atomically) to the bench directory."""
-    out = Path(out)
-    fields = list(dict.fromkeys(f for s in summary for f, _v in s.get("sweep", ())))
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow((*SUMMARY_COLUMNS[:2], *fields, *SUMMARY_COLUMNS[2:]))
-    for s in summary:
-        values = dict(s.get("sweep", ()))
-        w.writerow(
-            [_fmt(s[c]) for c in SUMMARY_COLUMNS[:2]]
-            + [values.get(f, "") for f in fields]
-            + [_fmt(s[c]) for c in SUMMARY_COLUMNS[2:]]
-        )
-    _write_atomic(out / "summary.csv", buf.getvalue())
-    swept_text = ""
-    if fields:
-        over = {f: dict.fromkeys(dict(s["sweep"]).get(f) for s in summary) for f in fields}
-        swept_text = (
-            "Swept: "
-            + "; ".join(f"{f} over {', '.join(v for v in vs if v)}" for f, vs in over.items())
-            + " (every combination). "
-        )
-    intro = (
-        "# drake-nav bench summary\n\n"
-        f"Profile {profile}{''.join(f' --set {o}' for o in overrides)}. {swept_text}"
-        "Rates over all runs with Wilson 95% intervals; collision (n): n of them the robot's "
-        "fault (its speed toward the person above 0.1 m/s at contact); time to goal: mean ± "
-        "std over successes; path efficiency: the shortest collision-free path over the path "
-        "driven (successes); distances surface to surface; zones: time within 0.45 m "
-        "(intimate) / 1.2 m (personal) of a person; min TTC: the least time to contact at "
-        "constant velocities; impact: the largest speed of the robot (not of the person) at a "
-        "collision.\n\n"
-    )
-    _write_atomic(out / "summary.md", intro + summary_markdown(summary))
+    return rows

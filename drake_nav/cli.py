@@ -319,8 +319,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from drake_nav.bench import read_results, summarize
     from drake_nav.plots import bench_figures, plot_run_dir
+    from drake_nav.results_file import read_results
+    from drake_nav.summary import summarize
 
     d = Path(args.dir)
     if not d.is_dir():

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from drake_nav.metrics import social_metrics
+from drake_nav.metrics import MONITOR_METRICS, social_metrics
 from drake_nav.navigation import build_navigation_diagram
 from drake_nav.profiles import configure_params
 from drake_nav.scenario import Scenario
@@ -381,14 +381,7 @@ def run_episode(
         method=method,
         seed=seed,
         outcome=metrics["outcome"],
-        time_to_goal=metrics["time_to_goal"],
-        path_length=metrics["path_length"],
-        min_pedestrian_distance=metrics["min_pedestrian_distance"],
-        min_static_clearance=metrics["min_static_clearance"],
-        personal_space_time=metrics["personal_space_time"],
-        danger_rate=metrics["danger_rate"],
-        impact_speed=metrics["impact_speed"],
-        mean_abs_dw_dt=metrics["mean_abs_dw_dt"],
+        **{name: metrics[name] for name in MONITOR_METRICS},
         compute_ms=compute,
         sim_time_s=sim_time,
         wall_time_s=wall,

@@ -12,7 +12,9 @@ import dataclasses as dc
 from typing import Any, ClassVar
 
 import numpy as np
-from scipy import ndimage
+
+from drake_nav.algorithms.grid import cell_index
+from drake_nav.algorithms.grid import inside as grid_inside
 
 __all__ = [
     "PATH_SOURCES",
@@ -263,37 +265,11 @@ class StaticMap:
         return self.occupied() & (self.owners >= 0)
 
     def free_person_occupied(self, gap: float) -> np.ndarray:
-        """(H, W) bool: :meth:`person_occupied`, only for the people who stand free — no
-        occupied cell that another source marked (a wall, a block) within ``gap`` m of any
-        of their cells. A "person" against a wall or on a block's end is most often a piece
-        of that structure the clusterer took for one, and it will not walk off."""
-        person = self.person_occupied()
-        if not person.any():
-            return person
-        fixed = self.occupied() & ~person
-        if not fixed.any():
-            return person
-        owners = np.where(person, self.owners, -1)
-        ids = np.unique(owners[person])
-        # Per person, the distance (m) from its cells to the nearest fixed occupied cell, by a
-        # distance transform over its cells' bounding box padded by more than gap (a fixed
-        # cell farther out cannot be within gap: the same answer as over the whole map, at a
-        # small part of its cost; this runs at every scan).
-        pad = int(np.ceil(gap / self.resolution)) + 1
-        h, w = person.shape
-        slices = ndimage.find_objects(np.where(person, owners + 1, 0))
-        attached = []
-        for pid in ids:
-            rows, cols = slices[pid]
-            r0, r1 = max(rows.start - pad, 0), min(rows.stop + pad, h)
-            c0, c1 = max(cols.start - pad, 0), min(cols.stop + pad, w)
-            near = fixed[r0:r1, c0:c1]
-            if not near.any():
-                continue
-            d = ndimage.distance_transform_edt(~near) * self.resolution
-            if np.min(d[owners[r0:r1, c0:c1] == pid]) <= gap + 1e-9:
-                attached.append(pid)
-        return person & ~np.isin(owners, attached)
+        """(H, W) bool: :meth:`person_occupied`, only for the people who stand free
+        (:func:`drake_nav.algorithms.occupancy.free_person_cells`)."""
+        from drake_nav.algorithms.occupancy import free_person_cells
+
+        return free_person_cells(self.occupied(), self.owners, self.resolution, gap)
 
     def occupied(self) -> np.ndarray:
         """(H, W) bool occupancy."""
@@ -307,10 +283,9 @@ class StaticMap:
     def cell_of(self, p_W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Row, column indices of world points and a mask of those inside the grid."""
         p = np.atleast_2d(np.asarray(p_W, float))
-        ij = np.floor((p - self.origin) / self.resolution).astype(np.int64)
+        ij = cell_index(p, self.origin, self.resolution)
         cols, rows = ij[:, 0], ij[:, 1]
-        h, w = self.shape
-        inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        inside = grid_inside(ij, self.shape)
         return rows, cols, inside
 
 

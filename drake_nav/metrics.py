@@ -26,8 +26,12 @@ import math
 import numpy as np
 
 __all__ = [
+    "EPISODE_METRICS",
+    "EPISODE_OUTCOMES",
     "FAULT_SPEED",
+    "MONITOR_METRICS",
     "PERSONAL_ZONE",
+    "RESULT_OUTCOMES",
     "SOCIAL_METRICS",
     "at_fault",
     "shortest_length",
@@ -35,6 +39,11 @@ __all__ = [
     "stalled_time",
     "time_to_collision",
 ]
+
+#: How an episode ends (the EpisodeMonitor decides, from ground truth).
+EPISODE_OUTCOMES = ("success", "collision", "timeout")
+#: Outcomes in results.csv: an episode's, or ``error`` where its simulation raised.
+RESULT_OUTCOMES = (*EPISODE_OUTCOMES, "error")
 
 PERSONAL_ZONE = 1.2  # m, surface to surface (Hall's personal distance)
 STALL_WINDOW = 1.0  # s
@@ -51,6 +60,23 @@ SOCIAL_METRICS = (
     "mean_abs_jerk",
     "at_fault",
 )
+
+#: The EpisodeMonitor's metrics, from ground truth during the run
+#: (:func:`drake_nav.systems.monitor.metrics_from_state`).
+MONITOR_METRICS = (
+    "time_to_goal",
+    "path_length",
+    "min_pedestrian_distance",
+    "min_static_clearance",
+    "personal_space_time",
+    "danger_rate",
+    "impact_speed",
+    "mean_abs_dw_dt",
+)
+
+#: Every numeric episode metric, in the order of result.json, results.csv and the summary:
+#: the monitor's, then the social ones (``at_fault`` is text, a column of its own).
+EPISODE_METRICS = (*MONITOR_METRICS, *(m for m in SOCIAL_METRICS if m != "at_fault"))
 
 
 def _velocities(t: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -100,7 +126,9 @@ def at_fault(robot_xy: np.ndarray, robot_v: np.ndarray, ped_xy: np.ndarray) -> s
 def shortest_length(scenario, resolution: float = 0.05) -> float | None:
     """m: the shortest path start -> goal keeping the robot's radius from the scenario's known
     static geometry (a 16-neighbour grid route, shortcut by line of sight); None if cut off."""
-    from drake_nav.algorithms.rrt_star import grid_routes, sample_distance, shortcut_path
+    from drake_nav.algorithms.clearance import sample_distance
+    from drake_nav.algorithms.geodesic import grid_routes
+    from drake_nav.algorithms.smoothing import shortcut_path
     from drake_nav.scenario import static_distance
 
     r = scenario.params.platform.robot_radius

@@ -101,7 +101,12 @@ def build_navigation_diagram(
     )
     odometry = b.AddNamedSystem(
         "odometry",
-        Odometry(world.base_body.index(), p.odometry, np.array(scenario.robot.start), seed),
+        Odometry(
+            world.base_body.index(),
+            p.odometry,
+            initial_pose=np.array(scenario.robot.start),
+            seed=seed,
+        ),
     )
     b.Connect(world.plant.get_body_poses_output_port(), odometry.GetInputPort("body_poses"))
     b.Connect(
@@ -110,75 +115,21 @@ def build_navigation_diagram(
     )
     lidar = add_lidar(b, world, seed=seed)
     clusterer, tracker = add_perception(b, world, lidar, odometry)
-    changes = scenario.faults.goal_changes
-    if changes:  # the goal moves during the run: a zero-order hold over the change times
-        times = [0.0] + [c.time for c in changes]
-        goals = np.array([scenario.robot.goal] + [c.goal for c in changes], float).T
-        if times[1] <= 0.0:
-            times, goals = times[1:], goals[:, 1:]
-        if len(times) == 1:
-            goal = b.AddNamedSystem("goal", ConstantVectorSource(goals[:, 0]))
-        else:
-            hold = PiecewisePolynomial.ZeroOrderHold(
-                [*times, times[-1] + 1e6], np.column_stack([goals, goals[:, -1:]])
-            )
-            goal = b.AddNamedSystem("goal", TrajectorySource(hold))
-    else:
-        goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
-    planner = follower = reference = dwa = None
+    goal = _add_goal(b, scenario)
+    planner = follower = reference = dwa = gvo = None
     if method == "dwa":
-        dwa = b.AddNamedSystem(
-            "dwa_planner", DWAPlanner(p.dwa, p.platform, scenario.robot.goal_tolerance, period)
-        )
-        b.Connect(odometry.GetOutputPort("robot_pose"), dwa.GetInputPort("robot_pose"))
-        b.Connect(odometry.GetOutputPort("robot_velocity"), dwa.GetInputPort("robot_velocity"))
-        b.Connect(clusterer.GetOutputPort("static_points"), dwa.GetInputPort("static_points"))
-        b.Connect(tracker.GetOutputPort("tracks"), dwa.GetInputPort("tracks"))
-        b.Connect(goal.get_output_port(), dwa.GetInputPort("goal"))
-    elif method == "gvo_rrt":
-        kappa_max = p.platform.w_max / p.follower.v_cruise
-        planner = b.AddNamedSystem(
-            "rrt_star_planner",
-            RRTStarPlanner(p.planner, p.platform.robot_radius, kappa_max, period, seed),
-        )
-        b.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
-        b.Connect(odometry.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
-        b.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
-        follower = b.AddNamedSystem(
-            "klancar_follower",
-            KlancarFollower(p.follower, p.platform, scenario.robot.goal_tolerance, period),
-        )
-        b.Connect(planner.GetOutputPort("path"), follower.GetInputPort("path"))
-        b.Connect(odometry.GetOutputPort("robot_pose"), follower.GetInputPort("robot_pose"))
-        reference_port = follower.GetOutputPort("reference_action")
-    else:
-        reference = b.AddNamedSystem(
-            "goal_reference",
-            GoalReference(p.follower, p.platform, scenario.robot.goal_tolerance, period),
-        )
-        b.Connect(odometry.GetOutputPort("robot_pose"), reference.GetInputPort("robot_pose"))
-        b.Connect(goal.get_output_port(), reference.GetInputPort("goal"))
-        reference_port = reference.GetOutputPort("reference_action")
-    gvo = None
-    if dwa is not None:
+        dwa = _add_dwa(b, scenario, period, odometry, clusterer, tracker, goal)
         command_port = dwa.GetOutputPort("command")
     else:
-        gvo = b.AddNamedSystem(
-            "gvo_selector",
-            GVOSelector(
-                p.gvo,
-                p.platform,
-                period,
-                acceleration_window=p.gvo.acceleration_window,
-                cruise_speed=p.follower.v_cruise if method == "gvo_rrt" else None,
-            ),
-        )
-        b.Connect(reference_port, gvo.GetInputPort("reference_action"))
-        b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
-        b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
-        b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
-        b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
-        b.Connect(clusterer.GetOutputPort("static_map"), gvo.GetInputPort("static_map"))
+        if method == "gvo_rrt":
+            planner, follower = _add_planner_and_follower(
+                b, scenario, period, seed, odometry, clusterer, goal
+            )
+            reference_port = follower.GetOutputPort("reference_action")
+        else:
+            reference = _add_goal_reference(b, scenario, period, odometry, goal)
+            reference_port = reference.GetOutputPort("reference_action")
+        gvo = _add_gvo(b, scenario, method, period, reference_port, odometry, clusterer, tracker)
         command_port = gvo.GetOutputPort("command")
     b.Connect(command_port, controller.GetInputPort("command"))
     b.Connect(controller.GetOutputPort("wheel_desired_state"), world.robot_desired_state_input)
@@ -190,25 +141,9 @@ def build_navigation_diagram(
     ped_log = LogVectorOutput(world.pedestrian_truth, b, MONITOR_PERIOD)
     ped_log.set_name("pedestrian_truth_log")
     if meshcat is not None:
-        from drake_nav.visualization import NavigationOverlay, add_world_visualization
-
-        add_world_visualization(
-            b, world, meshcat, lidar=lidar, beam_classes=clusterer.GetOutputPort("beam_classes")
+        _add_meshcat(
+            b, world, meshcat, period, lidar, clusterer, tracker, odometry, planner, command_port
         )
-        overlay = b.AddNamedSystem("navigation_overlay", NavigationOverlay(meshcat, period))
-        if planner is not None:
-            b.Connect(planner.GetOutputPort("path"), overlay.GetInputPort("path"))
-        else:
-            from pydrake.common.value import AbstractValue
-            from pydrake.systems.primitives import ConstantValueSource
-
-            from drake_nav.messages import Path
-
-            none = b.AddSystem(ConstantValueSource(AbstractValue.Make(Path.failed("none"))))
-            b.Connect(none.get_output_port(), overlay.GetInputPort("path"))
-        b.Connect(tracker.GetOutputPort("tracks"), overlay.GetInputPort("tracks"))
-        b.Connect(odometry.GetOutputPort("robot_pose"), overlay.GetInputPort("robot_pose"))
-        b.Connect(command_port, overlay.GetInputPort("command"))
     diagram = b.Build()
     diagram.set_name(f"navigation_{method}")
     return NavigationDiagram(
@@ -228,3 +163,133 @@ def build_navigation_diagram(
         robot_log,
         ped_log,
     )
+
+
+def _add_goal(b: DiagramBuilder, scenario: Scenario):
+    """The goal: constant, or a zero-order hold over the scenario's goal changes."""
+    changes = scenario.faults.goal_changes
+    if changes:  # the goal moves during the run: a zero-order hold over the change times
+        times = [0.0] + [c.time for c in changes]
+        goals = np.array([scenario.robot.goal] + [c.goal for c in changes], float).T
+        if times[1] <= 0.0:
+            times, goals = times[1:], goals[:, 1:]
+        if len(times) == 1:
+            goal = b.AddNamedSystem("goal", ConstantVectorSource(goals[:, 0]))
+        else:
+            hold = PiecewisePolynomial.ZeroOrderHold(
+                [*times, times[-1] + 1e6], np.column_stack([goals, goals[:, -1:]])
+            )
+            goal = b.AddNamedSystem("goal", TrajectorySource(hold))
+    else:
+        goal = b.AddNamedSystem("goal", ConstantVectorSource(np.array(scenario.robot.goal, float)))
+    return goal
+
+
+def _add_dwa(b, scenario, period, odometry, clusterer, tracker, goal):
+    """The DWA baseline, in place of planner, follower and GVO."""
+    p = scenario.params
+    dwa = b.AddNamedSystem(
+        "dwa_planner",
+        DWAPlanner(p.dwa, p.platform, goal_tolerance=scenario.robot.goal_tolerance, period=period),
+    )
+    b.Connect(odometry.GetOutputPort("robot_pose"), dwa.GetInputPort("robot_pose"))
+    b.Connect(odometry.GetOutputPort("robot_velocity"), dwa.GetInputPort("robot_velocity"))
+    b.Connect(clusterer.GetOutputPort("static_points"), dwa.GetInputPort("static_points"))
+    b.Connect(tracker.GetOutputPort("tracks"), dwa.GetInputPort("tracks"))
+    b.Connect(goal.get_output_port(), dwa.GetInputPort("goal"))
+    return dwa
+
+
+def _add_planner_and_follower(b, scenario, period, seed, odometry, clusterer, goal):
+    """The paper's scheme: RRTStarPlanner -> KlancarFollower (the GVO's reference)."""
+    p = scenario.params
+    kappa_max = p.platform.w_max / p.follower.v_cruise
+    planner = b.AddNamedSystem(
+        "rrt_star_planner",
+        RRTStarPlanner(
+            p.planner,
+            robot_radius=p.platform.robot_radius,
+            kappa_max=kappa_max,
+            period=period,
+            seed=seed,
+        ),
+    )
+    b.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
+    b.Connect(odometry.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
+    b.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
+    follower = b.AddNamedSystem(
+        "klancar_follower",
+        KlancarFollower(
+            p.follower,
+            p.platform,
+            goal_tolerance=scenario.robot.goal_tolerance,
+            period=period,
+        ),
+    )
+    b.Connect(planner.GetOutputPort("path"), follower.GetInputPort("path"))
+    b.Connect(odometry.GetOutputPort("robot_pose"), follower.GetInputPort("robot_pose"))
+    return planner, follower
+
+
+def _add_goal_reference(b, scenario, period, odometry, goal):
+    """The paper's GVO-only baseline: a reference straight at the goal."""
+    p = scenario.params
+    reference = b.AddNamedSystem(
+        "goal_reference",
+        GoalReference(
+            p.follower,
+            p.platform,
+            goal_tolerance=scenario.robot.goal_tolerance,
+            period=period,
+        ),
+    )
+    b.Connect(odometry.GetOutputPort("robot_pose"), reference.GetInputPort("robot_pose"))
+    b.Connect(goal.get_output_port(), reference.GetInputPort("goal"))
+    return reference
+
+
+def _add_gvo(b, scenario, method, period, reference_port, odometry, clusterer, tracker):
+    """The GVOSelector on the reference (the follower's or the goal's)."""
+    p = scenario.params
+    gvo = b.AddNamedSystem(
+        "gvo_selector",
+        GVOSelector(
+            p.gvo,
+            p.platform,
+            period=period,
+            acceleration_window=p.gvo.acceleration_window,
+            cruise_speed=p.follower.v_cruise if method == "gvo_rrt" else None,
+        ),
+    )
+    b.Connect(reference_port, gvo.GetInputPort("reference_action"))
+    b.Connect(odometry.GetOutputPort("robot_pose"), gvo.GetInputPort("robot_pose"))
+    b.Connect(odometry.GetOutputPort("robot_velocity"), gvo.GetInputPort("robot_velocity"))
+    b.Connect(clusterer.GetOutputPort("static_points"), gvo.GetInputPort("static_points"))
+    b.Connect(tracker.GetOutputPort("tracks"), gvo.GetInputPort("tracks"))
+    b.Connect(clusterer.GetOutputPort("static_map"), gvo.GetInputPort("static_map"))
+    return gvo
+
+
+def _add_meshcat(
+    b, world, meshcat, period, lidar, clusterer, tracker, odometry, planner, command_port
+):
+    """Meshcat's layers: the world and scan, the path, the tracks, the commanded arc."""
+    from drake_nav.visualization import NavigationOverlay, add_world_visualization
+
+    add_world_visualization(
+        b, world, meshcat, lidar=lidar, beam_classes=clusterer.GetOutputPort("beam_classes")
+    )
+    overlay = b.AddNamedSystem("navigation_overlay", NavigationOverlay(meshcat, period))
+    if planner is not None:
+        b.Connect(planner.GetOutputPort("path"), overlay.GetInputPort("path"))
+    else:
+        from pydrake.common.value import AbstractValue
+        from pydrake.systems.primitives import ConstantValueSource
+
+        from drake_nav.messages import Path
+
+        none = b.AddSystem(ConstantValueSource(AbstractValue.Make(Path.failed("none"))))
+        b.Connect(none.get_output_port(), overlay.GetInputPort("path"))
+    b.Connect(tracker.GetOutputPort("tracks"), overlay.GetInputPort("tracks"))
+    b.Connect(odometry.GetOutputPort("robot_pose"), overlay.GetInputPort("robot_pose"))
+    b.Connect(command_port, overlay.GetInputPort("command"))

@@ -116,8 +116,8 @@ def build_open_loop_diagram(
         Odometry(
             world.base_body.index(),
             scenario.params.odometry,
-            np.array(scenario.robot.start),
-            seed,
+            initial_pose=np.array(scenario.robot.start),
+            seed=seed,
         ),
     )
     builder.Connect(world.plant.get_body_poses_output_port(), odometry.GetInputPort("body_poses"))

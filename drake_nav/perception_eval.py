@@ -13,6 +13,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from drake_nav import schedule
 from drake_nav.messages import StaticMap, Tracks
 from drake_nav.open_loop import build_open_loop_diagram
 from drake_nav.scenario import Scenario
@@ -66,9 +67,11 @@ def record_perception(
     n = int(np.floor(duration / period))
     for k in range(n + 1):
         t_scan = k * period
-        sim.AdvanceTo(t_scan + 0.5e-3)  # just after the lidar, before the clusterer
+        # just after the lidar, before the clusterer
+        sim.AdvanceTo(t_scan + 0.5 * (schedule.LIDAR + schedule.CLUSTERER))
         start = time.perf_counter()
-        sim.AdvanceTo(t_scan + 2.5e-3)  # just after the tracker
+        # just after the tracker
+        sim.AdvanceTo(t_scan + 0.5 * (schedule.TRACKER + schedule.PLANNER))
         rec["ms"].append((time.perf_counter() - start) * 1e3)
         truth = built.lidar.GetOutputPort("scan_truth").Eval(lidar_ctx)
         rec["times"].append(truth.t)

@@ -12,7 +12,9 @@ import time
 
 import numpy as np
 
-from drake_nav.algorithms.rrt_star import PlanResult, plan_path, sample_distance
+from drake_nav.algorithms.clearance import sample_distance
+from drake_nav.algorithms.rrt_problem import PlanResult
+from drake_nav.algorithms.rrt_star import plan_path
 from drake_nav.scenario import Scenario, static_distance
 from drake_nav.seeding import rng_for
 
@@ -109,23 +111,12 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
-    from matplotlib.patches import Circle, Ellipse, Polygon
+    from matplotlib.patches import Ellipse
+
+    from drake_nav.plots import draw_static
 
     fig, ax = plt.subplots(figsize=(8, 6.5))
-    w = scenario.world
-    x0, y0, x1, y1 = w.bounds
-    if w.walls:
-        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=3)
-    for b in w.boxes:
-        c, s = np.cos(b.yaw), np.sin(b.yaw)
-        hx, hy = b.size[0] / 2, b.size[1] / 2
-        corners = (
-            np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]) @ np.array([[c, s], [-s, c]])
-            + b.center
-        )
-        ax.add_patch(Polygon(corners, color="0.55"))
-    for cyl in w.cylinders:
-        ax.add_patch(Circle(cyl.center, cyl.radius, color="0.55"))
+    draw_static(ax, scenario)  # walls, boxes, cylinders; equal aspect and the room's limits
     r = report.result
     # The first pass's tree in grey, the informed passes' in blue (the last one darkest).
     for i, tree in enumerate(r.trees):
@@ -176,9 +167,6 @@ def plot_plan(report: PlanReport, scenario: Scenario, path) -> None:
             f" {1e3 * report.planning_time_s:.0f} ms"
         )
     ax.set_title(title)
-    ax.set_aspect("equal")
-    ax.set_xlim(x0 - 0.3, x1 + 0.3)
-    ax.set_ylim(y0 - 0.3, y1 + 0.3)
     ax.legend(loc="best", fontsize=8, framealpha=0.8)
     out = Path(path)
     tmp = out.with_name(out.name + ".tmp.png")

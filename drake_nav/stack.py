@@ -23,11 +23,11 @@ def add_perception(
         "lidar_clusterer",
         LidarClusterer(
             params.clusterer,
-            world.scenario.world.bounds,
-            params.lidar.num_beams,
-            params.lidar.period,
-            params.lidar.noise_std,
-            params.tracker,
+            bounds=world.scenario.world.bounds,
+            num_beams=params.lidar.num_beams,
+            period=params.lidar.period,
+            noise_std=params.lidar.noise_std,
+            tracker_params=params.tracker,
             pose_std=(params.odometry.position_noise_std, params.odometry.yaw_noise_std),
         ),
     )
@@ -35,7 +35,7 @@ def add_perception(
         "kalman_tracker",
         KalmanTracker(
             params.tracker,
-            params.lidar.period,
+            period=params.lidar.period,
             radius_prior=(params.clusterer.person_radius, params.clusterer.person_radius_std),
             fov=np.deg2rad(params.lidar.fov_deg),
             range_max=params.lidar.range_max,

@@ -73,15 +73,6 @@ class ConfigError(ValueError):
             f"{prefix}{self.field} = {_printable(format_value(value))}: {_printable(reason)}"
         )
 
-    def with_file(self, file: str, prefix: str = "") -> "ConfigError":
-        """The same error, attributed to ``file`` and nested under ``prefix``."""
-        field = (
-            f"{prefix}.{self.field}"
-            if prefix and self.field != "(root)"
-            else (prefix or self.field)
-        )
-        return ConfigError(file, field, self.value, self.reason)
-
 
 def num(
     default: float | int | None,

@@ -29,6 +29,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, DiagramBuilder, EventStatus, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.messages import ScanTruth
 
 __all__ = [
@@ -90,7 +91,7 @@ class ScanPointsVisualizer(LeafSystem):
         *,
         stride: int = 5,
         height: float = 0.30,
-        offset: float = 1e-3,
+        offset: float = schedule.VISUALIZER_TRUTH,
         path: str = "/drake_nav/scan",
         by_classes: bool = False,
     ):
@@ -128,13 +129,13 @@ class ScanPointsVisualizer(LeafSystem):
     def _classes(self, context: Context, truth: ScanTruth) -> np.ndarray:
         labels = truth.labels[self._beams]
         if self._by_classes:
-            classes = np.asarray(self.get_input_port(1).Eval(context))
+            classes = np.asarray(self.GetInputPort("beam_classes").Eval(context))
             if len(classes) == len(truth.labels):
                 return np.where(labels < 0, -1, classes[self._beams])
         return np.where(labels < 0, -1, np.where(labels == ScanTruth.STATIC, 0, 1))
 
     def _publish(self, context: Context) -> EventStatus:
-        truth: ScanTruth = self.get_input_port(0).Eval(context)
+        truth: ScanTruth = self.GetInputPort("scan_truth").Eval(context)
         before = context.get_abstract_state(int(self._drawn)).get_value()
         now = self._classes(context, truth)
         t = context.get_time()
@@ -153,7 +154,7 @@ class ScanPointsVisualizer(LeafSystem):
         return EventStatus.Succeeded()
 
     def _remember(self, context: Context, state) -> None:
-        truth: ScanTruth = self.get_input_port(0).Eval(context)
+        truth: ScanTruth = self.GetInputPort("scan_truth").Eval(context)
         state.get_mutable_abstract_state(int(self._drawn)).set_value(self._classes(context, truth))
 
 
@@ -220,13 +221,13 @@ class NavigationOverlay(LeafSystem):
         from drake_nav.algorithms.kinematics import arc_poses
 
         t = context.get_time()
-        path = self.get_input_port(0).Eval(context)
+        path = self.GetInputPort("path").Eval(context)
         xy = np.zeros((0, 2))
         if path.status == "ok" and len(path.x) >= 2:
             s = np.linspace(0.0, path.s[-1], self._n_path)
             xy = np.column_stack([np.interp(s, path.s, path.x), np.interp(s, path.s, path.y)])
         self._place("path", xy, self._n_path, t)
-        tracks = self.get_input_port(1).Eval(context)
+        tracks = self.GetInputPort("tracks").Eval(context)
         ring = np.sqrt(2.30) * np.column_stack(
             [
                 np.cos(np.linspace(0, 2 * np.pi, self._n_ell, endpoint=False)),
@@ -240,8 +241,8 @@ class NavigationOverlay(LeafSystem):
             points.append(tracks.means[i, :2] + ring @ L.T)
         ell = np.vstack(points) if points else np.zeros((0, 2))
         self._place("ellipse", ell, self._n_tracks * self._n_ell, t)
-        pose = self.get_input_port(2).Eval(context)
-        v, w = self.get_input_port(3).Eval(context)
+        pose = self.GetInputPort("robot_pose").Eval(context)
+        v, w = self.GetInputPort("command").Eval(context)
         arc = np.zeros((0, 2))
         if np.all(np.isfinite(pose)) and np.isfinite(v) and np.isfinite(w):
             times = np.linspace(0.0, self._arc_time, self._n_arc)
@@ -296,7 +297,11 @@ def add_world_visualization(
                 lidar_params.period,
                 stride=scan_stride,
                 height=lidar_params.mount_height,
-                offset=3e-3 if beam_classes is not None else 1e-3,
+                offset=(
+                    schedule.VISUALIZER_CLASSES
+                    if beam_classes is not None
+                    else schedule.VISUALIZER_TRUTH
+                ),
                 by_classes=beam_classes is not None,
             ),
         )

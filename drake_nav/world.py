@@ -221,12 +221,12 @@ def _add_crowd(builder, scenario, plant, pedestrians, routes, models, ped_truth,
     try:
         crowd = CrowdSimulator(
             Agenda.from_routes(routes),
-            radii,
-            models,
-            obstacle_polygons(scenario.world, WALL_THICKNESS),
-            scenario.params.platform.robot_radius,
-            scenario.crowd_model.robot_visible,
-            scenario.crowd_model.rate_hz,
+            radii=radii,
+            models=models,
+            polygons=obstacle_polygons(scenario.world, WALL_THICKNESS),
+            robot_radius=scenario.params.platform.robot_radius,
+            robot_visible=scenario.crowd_model.robot_visible,
+            rate_hz=scenario.crowd_model.rate_hz,
         )
     except ImportError as e:
         raise ConfigError(scenario.source or None, "crowd_model.kind", "orca", str(e)) from None
@@ -418,7 +418,7 @@ def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2
             frame.GetFixedPoseInBodyFrame() @ lift,
             targets,
             world.scenario.params.lidar,
-            seed,
+            seed=seed,
             faults=world.scenario.faults.lidar,
             appearing_boxes=world.scenario.faults.appearing_boxes,
         ),

@@ -13,15 +13,11 @@ import pytest
 from conftest import SMALL
 from scipy.stats import chi2
 
-from drake_nav.bench import (
-    RESULT_COLUMNS,
-    SUMMARY_COLUMNS,
-    read_results,
-    run_bench,
-    summarize,
-)
+from drake_nav.bench import run_bench
 from drake_nav.cli import main
 from drake_nav.plots import ELLIPSE_68_D2, _ellipse_axes
+from drake_nav.results_file import RESULT_COLUMNS, read_results
+from drake_nav.summary import SUMMARY_COLUMNS, summarize
 
 
 def _rows(path):
@@ -33,6 +29,7 @@ def _keys(rows):
     return sorted((r["scenario"], r["method"], int(r["seed"])) for r in rows)
 
 
+@pytest.mark.slow
 def test_bench_writes_results_summary_and_figures(small, tmp_path):
     out = tmp_path / "bench"
     report = run_bench([str(small)], ["gvo", "dwa"], runs=2, jobs=2, out=out, progress=False)
@@ -69,6 +66,7 @@ def test_bench_writes_results_summary_and_figures(small, tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
+@pytest.mark.slow
 def test_bench_is_deterministic_across_workers(small, tmp_path):
     """The same seed gives the same episode in a worker process and in this one."""
     a = run_bench(
@@ -87,6 +85,7 @@ def test_bench_is_deterministic_across_workers(small, tmp_path):
     assert ta == tb
 
 
+@pytest.mark.slow
 def test_bench_resumes_and_reports_a_torn_line(small, tmp_path, capsys):
     out = tmp_path / "bench"
     assert run_bench([str(small)], ["gvo"], runs=1, jobs=1, out=out, figures=False)["ran"] == 1
@@ -133,6 +132,7 @@ def test_bench_refuses_a_changed_scenario_unless_forced(small, tmp_path):
     assert report["ran"] == 1 and float(report["rows"][0]["sim_time_s"]) <= 6.02
 
 
+@pytest.mark.slow
 def test_bench_killed_and_restarted_completes_the_set(small, tmp_path):
     """SIGKILL the CLI bench once two rows are in, restart it: no duplicate, none missing."""
     out = tmp_path / "bench"
@@ -184,6 +184,7 @@ def test_bench_bad_input(args, message, capsys, tmp_path):
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_plot_an_episode_dir_and_bad_dirs(tmp_path, capsys):
     run = tmp_path / "run"
     assert main(["run", "crossing", "--method", "gvo_rrt", "--out", str(run)]) == 0
@@ -245,6 +246,7 @@ def test_summary_rates_and_times():
     assert s["min_pedestrian_distance_mean"] == pytest.approx(0.45)
 
 
+@pytest.mark.slow
 def test_bench_killed_at_random_points_several_times_completes_the_set(small, tmp_path):
     """SIGKILL the bench (process group: parent and workers) at seeded random moments, four
     times, restarting each time: in the end every episode is in results.csv exactly once and

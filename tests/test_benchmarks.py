@@ -111,3 +111,31 @@ def test_gvo_ablation_report_counts_fast_collisions_and_marks_differences(tmp_pa
     assert cells[6].startswith("4/10") and cells[7].startswith("0/10")
     assert cells[8].startswith("-40.0") and cells[8].endswith("**")
     assert cells[10].startswith("10.00")
+
+
+def test_the_results_page_is_generated_from_the_committed_benches():
+    import results_tables
+
+    assert results_tables.main(["--check"]) == 0
+
+
+def test_the_results_tables_count_outcomes_as_the_files_hold_them(tmp_path):
+    import results_tables
+
+    header = "scenario,method,profile,seed,outcome,impact_speed,at_fault,error\n"
+    lines = [
+        "s,gvo_rrt,default,0,success,,,",
+        "s,gvo_rrt,default,1,collision,0.35,robot,",
+        "s,gvo_rrt,default,2,collision,0.02,person,",
+        "s,gvo_rrt,default,3,timeout,,,",
+    ]
+    path = tmp_path / "results.csv"
+    path.write_text(header + "\n".join(lines) + "\n")
+    rows = results_tables.load_rows(path)
+    assert [r["seed"] for r in rows] == [0, 1, 2, 3]
+    line = results_tables.totals(rows).splitlines()[-1]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    # 1 of 4 succeeded (Wilson 95%: 4.6-69.9%); 2 collisions, one above 0.1 m/s, the robot's
+    assert cells[:2] == ["gvo_rrt", "4"]
+    assert cells[2] == "1 (25.0%, 4.6-69.9)"
+    assert cells[3:] == ["2", "1", "1", "1", "0"]

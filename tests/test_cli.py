@@ -145,6 +145,7 @@ def test_plan_json_reports_the_profile_and_the_paper_planner(capsys):
     assert json.loads(capsys.readouterr().out)["source"] == "grid"
 
 
+@pytest.mark.slow
 def test_run_records_profile_and_overrides_in_result_json(tmp_path, capsys):
     out = tmp_path / "run"
     argv = ["run", "head_on", "--method", "gvo", "--profile", "paper", "--out", str(out)]

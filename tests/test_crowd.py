@@ -208,12 +208,12 @@ def test_crowd_simulator_system_fix_value():
     routes = [pedestrian_route(s, 0, i) for i, s in enumerate(specs)]
     dut = CrowdSimulator(
         Agenda.from_routes(routes),
-        np.array([0.3, 0.3]),
-        ["social_force", "scripted"],
-        [],
-        0.177,
-        True,
-        20.0,
+        radii=np.array([0.3, 0.3]),
+        models=["social_force", "scripted"],
+        polygons=[],
+        robot_radius=0.177,
+        robot_visible=True,
+        rate_hz=20.0,
     )
     context = dut.CreateDefaultContext()
     dut.GetInputPort("pedestrian_states").FixValue(

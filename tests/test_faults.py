@@ -156,7 +156,7 @@ def test_bad_faults_are_named(faults, field, message):
 
 
 def test_gvo_stops_when_perception_is_stale():
-    dut = GVOSelector(GVOParams(), PlatformParams(), 1.0 / 15.0)
+    dut = GVOSelector(GVOParams(), PlatformParams(), period=1.0 / 15.0)
     ctx = dut.CreateDefaultContext()
     dut.GetInputPort("reference_action").FixValue(ctx, np.array([0.8, 0.0]))
     dut.GetInputPort("robot_pose").FixValue(ctx, np.zeros(3))
@@ -172,6 +172,7 @@ def test_gvo_stops_when_perception_is_stale():
     np.testing.assert_array_equal(dut.GetOutputPort("command").Eval(ctx), [0.0, 0.0])
 
 
+@pytest.mark.slow
 def test_a_lidar_dropout_episode_stops_says_why_and_completes(tmp_path):
     s = load_scenario("stress_lidar_dropout")
     result = run_episode(s, "gvo_rrt", seed=0)
@@ -193,10 +194,11 @@ def test_a_lidar_dropout_episode_stops_says_why_and_completes(tmp_path):
     assert next(e["message"] for e in events if e["component"] == "lidar").startswith("no scan")
 
 
+@pytest.mark.slow
 def test_in_a_crowd_without_a_safe_action_the_robot_brakes_rather_than_runs():
     """Diagram, ``stress_crowd_random`` seed 9: walkers close in from behind and ahead and no
     action keeps clear. The paper's longest-lasting action ran from everything at 1.6 m/s
-    (the follower asked for 0.0-0.2) and met a walker at 0.88 m/s (2026-12-17). With the
+    (the follower asked for 0.0-0.2) and met a walker at 0.88 m/s. With the
     brake-aware fallback (the default) the robot is at rest, under 0.1 m/s by the
     simulator's ground truth, whenever anyone touches it, and it never comes near the
     platform's top speed (it peaks at 1.29 m/s, dodging with time in hand). The trailing
@@ -224,6 +226,7 @@ pedestrians:
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reaction_time", [0.1, 0.0])
 def test_behind_a_walker_the_robot_keeps_the_room_to_stop_if_they_turn_back(reaction_time):
     """Diagram: a walker 0.6 m/s walks ahead of the robot down a corridor-like room, its way,
@@ -231,7 +234,7 @@ def test_behind_a_walker_the_robot_keeps_the_room_to_stop_if_they_turn_back(reac
     and follows at the walker's pace), the gap between surfaces is at least person_margin
     + (0.6 + v)(reaction_time + v / a_max), with v the robot's true speed: 0.73 m at 0.6 m/s,
     the ground the walker closes, turning back, while the robot reacts and brakes to rest;
-    without the trailing reach (reaction_time 0) it follows 0.39 m behind (2026-12-17), less
+    without the trailing reach (reaction_time 0) it follows 0.39 m behind, less
     than that. Either way the robot is at rest (under 0.1 m/s) if the walker touches it."""
     s = scenario_from_string(TRAIL)
     gvo, pl = s.params.gvo, s.params.platform

@@ -152,7 +152,7 @@ def test_bad_input_gives_a_zero_command_and_a_status(path, pose, status):
 
 
 def test_system_fixvalue_eval():
-    dut = KlancarFollower(FP, PL, TOL, DT)
+    dut = KlancarFollower(FP, PL, goal_tolerance=TOL, period=DT)
     context = dut.CreateDefaultContext()
     dut.GetInputPort("path").FixValue(context, straight())
     dut.GetInputPort("robot_pose").FixValue(context, np.array([1.0, 0.1, 0.0]))
@@ -186,7 +186,7 @@ def test_follows_an_s_path_in_the_multibody_plant():
     world = build_world(builder, scenario)
     ctrl = builder.AddSystem(DiffDriveController(PL, world.wheel_actuator_names))
     odo = builder.AddSystem(
-        Odometry(world.base_body.index(), scenario.params.odometry, np.zeros(3))
+        Odometry(world.base_body.index(), scenario.params.odometry, initial_pose=np.zeros(3))
     )
     builder.Connect(world.plant.get_body_poses_output_port(), odo.GetInputPort("body_poses"))
     builder.Connect(
@@ -196,7 +196,7 @@ def test_follows_an_s_path_in_the_multibody_plant():
     from pydrake.common.value import AbstractValue
 
     source = builder.AddSystem(ConstantValueSource(AbstractValue.Make(path)))
-    dut = builder.AddSystem(KlancarFollower(FP, PL, TOL, DT))
+    dut = builder.AddSystem(KlancarFollower(FP, PL, goal_tolerance=TOL, period=DT))
     builder.Connect(source.get_output_port(), dut.GetInputPort("path"))
     builder.Connect(odo.GetOutputPort("robot_pose"), dut.GetInputPort("robot_pose"))
     builder.Connect(dut.GetOutputPort("reference_action"), ctrl.GetInputPort("command"))

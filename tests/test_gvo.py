@@ -7,16 +7,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_nav import load_scenario
-from drake_nav.algorithms.gvo import (
-    TRAILING_CONE,
-    TURN_IN_PLACE_MIN,
-    derived_thresholds,
-    gvo_decide,
-    person_density,
-    sample_actions,
-    trailing,
-    trailing_reach,
-)
+from drake_nav.algorithms.gvo import gvo_decide
+from drake_nav.algorithms.gvo_actions import derived_thresholds, sample_actions
+from drake_nav.algorithms.gvo_people import TRAILING_CONE, person_density, trailing, trailing_reach
+from drake_nav.algorithms.gvo_static import TURN_IN_PLACE_MIN
 from drake_nav.algorithms.kinematics import arc_poses
 from drake_nav.messages import Tracks
 from drake_nav.params import GVOParams, PlatformParams
@@ -181,7 +175,7 @@ def test_nan_anywhere_stops_with_the_reason(kwargs, reason):
 
 
 def test_system_fixvalue_eval():
-    dut = GVOSelector(GP, PL, 1.0 / 15.0)
+    dut = GVOSelector(GP, PL, period=1.0 / 15.0)
     context = dut.CreateDefaultContext()
     dut.GetInputPort("reference_action").FixValue(context, np.array([1.0, 0.0]))
     dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
@@ -211,7 +205,7 @@ def test_system_avoids_a_mapped_wall_the_scan_cannot_see():
     u_star = np.array([0.8, 2.0])  # radius 0.4 m: the arc reaches y = 0.8 m
 
     def run(with_map):
-        dut = GVOSelector(GP, PL, 1.0 / 15.0)
+        dut = GVOSelector(GP, PL, period=1.0 / 15.0)
         context = dut.CreateDefaultContext()
         dut.GetInputPort("reference_action").FixValue(context, u_star)
         dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
@@ -238,6 +232,7 @@ def test_system_avoids_a_mapped_wall_the_scan_cannot_see():
 # (the navigation diagram's "gvo" method is exactly that minimal diagram)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["head_on", "crossing"])
 @pytest.mark.parametrize("seed", [0, 1])
 def test_closed_loop_keeps_its_distance_and_reaches_the_goal(name, seed):
@@ -368,7 +363,7 @@ def test_system_slows_beside_a_track_that_stands_and_not_one_that_walks():
     m, c, r = person(0.6, y, 0.0, 0.0, sv=0.02)
     commands = []
     for moving in (False, True):
-        dut = GVOSelector(dc.replace(GP, standing_headway=0.5), PL, 1.0 / 15.0)
+        dut = GVOSelector(dc.replace(GP, standing_headway=0.5), PL, period=1.0 / 15.0)
         context = dut.CreateDefaultContext()
         dut.GetInputPort("reference_action").FixValue(context, np.array([1.0, 0.0]))
         dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)
@@ -671,7 +666,7 @@ def test_system_stale_stop_switch():
     stale = dc.replace(Tracks.empty(), t=0.0)
     u_star = np.array([0.5, 0.0])
     for params, mode in ((GP, "stop"), (dc.replace(GP, stale_stop=False), "follow")):
-        dut = GVOSelector(params, PL, 1.0 / 15.0)
+        dut = GVOSelector(params, PL, period=1.0 / 15.0)
         context = dut.CreateDefaultContext()
         _selector_inputs(dut, context, u_star, stale)
         Simulator(dut, context).AdvanceTo(1.0)
@@ -690,7 +685,7 @@ def test_system_static_map_switch_ignores_the_map():
     log_odds[59, 30:70] = 3.0
     wall_map = StaticMap(np.array([-2.5, -2.5]), 0.05, log_odds, 0.5, t=1.0)
     u_star = np.array([0.8, 2.0])
-    dut = GVOSelector(dc.replace(GP, static_map=False), PL, 1.0 / 15.0)
+    dut = GVOSelector(dc.replace(GP, static_map=False), PL, period=1.0 / 15.0)
     context = dut.CreateDefaultContext()
     _selector_inputs(dut, context, u_star, Tracks.empty())
     dut.GetInputPort("static_map").FixValue(context, wall_map)

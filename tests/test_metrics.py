@@ -121,3 +121,17 @@ def test_no_path_efficiency_where_the_goal_moves():
     robot = np.column_stack([1.0 + t, np.full_like(t, 3.0)])
     traj = _traj(t, robot, np.zeros_like(t), np.ones_like(t), [])
     assert social_metrics(traj, s, "success", 2.0)["path_efficiency"] is None
+
+
+def test_one_definition_of_the_metrics_feeds_results_and_summary():
+    from drake_nav import load_scenario
+    from drake_nav.metrics import EPISODE_METRICS, MONITOR_METRICS
+    from drake_nav.results_file import RESULT_COLUMNS
+    from drake_nav.summary import STATISTICS
+    from drake_nav.systems.monitor import EpisodeMonitor, metrics_from_state
+
+    dut = EpisodeMonitor(load_scenario("head_on"), 0.01)
+    x = dut.CreateDefaultContext().get_discrete_state_vector().CopyToVector()
+    assert set(MONITOR_METRICS) <= set(metrics_from_state(x))
+    assert [c for c in RESULT_COLUMNS if c in EPISODE_METRICS] == list(EPISODE_METRICS)
+    assert {metric for metric, _stat, _over in STATISTICS} <= {*EPISODE_METRICS, *RESULT_COLUMNS}

@@ -104,6 +104,7 @@ def test_a_person_from_behind_collides_and_is_caught():
     assert r.sim_time_s < 10.0  # the episode ended there
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["empty_room", "head_on", "crossing"])
 def test_builtin_scenarios_succeed_with_gvo_rrt(name):
     for seed in range(3):
@@ -114,6 +115,7 @@ def test_builtin_scenarios_succeed_with_gvo_rrt(name):
             assert r.min_pedestrian_distance > 0.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", builtin_scenario_names())
 def test_the_paper_profile_runs_every_builtin_scenario(name):
     """Algorithms 1 and 3 as written (every addition off) build and run on every built-in
@@ -127,6 +129,7 @@ def test_the_paper_profile_runs_every_builtin_scenario(name):
     assert r.sim_time_s >= 1.9 or r.outcome in ("success", "collision")
 
 
+@pytest.mark.slow
 def test_every_plan_of_an_episode_says_where_its_path_came_from():
     """Each ok plan is a line in events.log naming its source and length, and the same
     source rides on the path the follower got (paths.csv's rows): the RRT*'s, by default."""
@@ -142,6 +145,7 @@ def test_every_plan_of_an_episode_says_where_its_path_came_from():
         assert abs(chord - stated) <= 0.01 * stated + 0.005
 
 
+@pytest.mark.slow
 def test_same_seed_gives_byte_identical_trajectories(tmp_path):
     s = load_scenario("crossing")
     for k in (0, 1):
@@ -172,6 +176,7 @@ RESULT_KEYS = {
 }
 
 
+@pytest.mark.slow
 def test_cli_run_writes_its_files(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["run", "crossing", "--method", "gvo", "--seed", "2", "--out", str(out)]) == 0
@@ -217,6 +222,7 @@ def test_cli_run_out_must_be_a_directory(tmp_path, capsys):
     assert "exists and is not a directory" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_robot_in_a_dead_end_turns_round_and_reaches_the_goal_behind_it():
     """Diagram: the robot starts at the end of a pocket 0.8 m wide, facing its end wall, the
     goal behind it. No path leaves within the turn limit of its heading (without the planner's
@@ -236,6 +242,7 @@ def test_a_robot_in_a_dead_end_turns_round_and_reaches_the_goal_behind_it():
     assert any(component == "planner turn" for _, component, _ in r.events)
 
 
+@pytest.mark.slow
 def test_the_standing_berth_replans_wide_of_a_standing_person_in_closed_loop():
     """Diagram, the berth (the default, 1.0 m; set here explicitly): in
     ``stress_stand_then_walk`` the person (radius 0.3 m) stands 0.8 m beside the straight way.

@@ -29,6 +29,7 @@ def test_notebook_is_committed_with_outputs_cleared(path):
             assert cell.execution_count is None, f"{path.name}: a cell has an execution count"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_notebook_runs(path, tmp_path, monkeypatch):
     """Executed in a fresh kernel in a scratch directory; any cell error fails, and so does a

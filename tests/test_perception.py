@@ -19,7 +19,14 @@ PERIOD = 1.0 / 15.0
 
 
 def clusterer_dut():
-    return LidarClusterer(ClustererParams(), [0, 0, 6, 6], 811, PERIOD, 0.02, TrackerParams())
+    return LidarClusterer(
+        ClustererParams(),
+        bounds=[0, 0, 6, 6],
+        num_beams=811,
+        period=PERIOD,
+        noise_std=0.02,
+        tracker_params=TrackerParams(),
+    )
 
 
 def room_scan(pose, t=0.0, person=None):
@@ -98,7 +105,7 @@ def test_clusterer_skips_a_scan_with_a_nan_pose():
 
 
 def test_tracker_system_follows_fixed_clusters():
-    dut = KalmanTracker(TrackerParams(), PERIOD)
+    dut = KalmanTracker(TrackerParams(), period=PERIOD)
     context = dut.CreateDefaultContext()
     sim = Simulator(dut, context)
     v = np.array([0.5, 0.2])
@@ -133,6 +140,7 @@ def builtin_scores():
     return scores
 
 
+@pytest.mark.slow
 def test_beam_classification_accuracy(builtin_scores):
     for (name, v), (score, _) in builtin_scores.items():
         assert score.static_precision >= 0.98, (name, v, score)
@@ -174,6 +182,7 @@ pedestrians:
 """
 
 
+@pytest.mark.slow
 def test_two_people_passing_at_0p8_m_keep_their_ids():
     s = scenario_from_string(TWO_PASSING)
     rec = record_perception(s, 8.0)
@@ -192,6 +201,7 @@ pedestrians:
 """
 
 
+@pytest.mark.slow
 def test_a_person_hidden_for_under_a_second_keeps_its_id():
     rec = record_perception(scenario_from_string(OCCLUDED), 8.0)
     # Behind the box (seen from the robot) for about 0.8 s around x = 5.
@@ -212,6 +222,7 @@ robot: {start: [1.0, 3.2, 0.0], goal: [9, 3]}
 """
 
 
+@pytest.mark.slow
 def test_a_person_sized_post_never_becomes_a_moving_track():
     """The robot drives past a 0.3 m post: the post's visible arc changes, it never moves."""
     rec = record_perception(scenario_from_string(POST), 12.0, v=0.6)

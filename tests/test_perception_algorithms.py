@@ -5,14 +5,9 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_nav.algorithms.clustering import (
-    MapGrid,
-    arc_is_convex,
-    fit_circle,
-    process_scan,
-    scan_points_world,
-    update_log_odds,
-)
+from drake_nav.algorithms.circle_fit import fit_circle
+from drake_nav.algorithms.clustering import arc_is_convex, process_scan, scan_points_world
+from drake_nav.algorithms.occupancy import MapGrid, update_log_odds
 from drake_nav.algorithms.tracking import TrackState, reacquire, tracker_step
 from drake_nav.params import ClustererParams, TrackerParams
 
@@ -463,7 +458,7 @@ def test_a_walker_in_the_blind_sector_coasts_only_with_coast_unseen(coast):
 
 
 def test_seen_free_is_most_returns_on_cells_seen_free():
-    from drake_nav.algorithms.clustering import MapGrid, seen_free
+    from drake_nav.algorithms.occupancy import MapGrid, seen_free
 
     grid = MapGrid.around([0.0, 0.0, 4.0, 4.0], 0.0, 0.05)
     log_odds = np.zeros(grid.shape)

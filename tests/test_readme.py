@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -29,3 +31,15 @@ def test_readme_documents_every_builtin_scenario():
     text = (ROOT / "README.md").read_text()
     for name in builtin_scenario_names():
         assert f"`{name}`" in text, name
+
+
+@pytest.mark.slow
+def test_the_readme_python_example_runs():
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    namespace: dict = {"print": lambda *args: None}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert namespace["result"].outcome in ("success", "collision", "timeout")
+    assert namespace["simulator"].get_context().get_time() == pytest.approx(5.0)
+    assert namespace["tracks"].t <= 5.0

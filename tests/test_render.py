@@ -39,6 +39,7 @@ def _has(frame, colour, tol=6):
     return bool(np.any(np.all(np.abs(frame.astype(int) - _rgb(_COLOURS[colour])) <= tol, -1)))
 
 
+@pytest.mark.slow
 def test_gif_frames_follow_the_simulated_clock(episode, tmp_path):
     """One frame per 1/fps simulated s from 0 to the episode's end, the durations adding up to
     the simulated time; the people, the robot's path and (only with --scan) the scan drawn."""
@@ -72,6 +73,7 @@ def test_mp4_through_imageio_ffmpeg(episode, tmp_path):
     assert n == int(np.floor(float(result.trajectory[-1, 0]) * 10 + 1e-9)) + 1
 
 
+@pytest.mark.slow
 def test_run_video_shortcut(tmp_path, capsys):
     (tmp_path / "small.yaml").write_text(SMALL.format(limit=10.0))
     video = tmp_path / "v.gif"

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
+from drake_nav.algorithms.clearance import ClearanceMap, rasterize
 from drake_nav.algorithms.kinematics import wrap_angle
-from drake_nav.algorithms.rrt_star import ClearanceMap, rasterize
 from drake_nav.algorithms.rrt_tree import (
     STEER_TURN,
     ScalarClearance,

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from drake_nav.bench import _error_row, read_results, run_bench
+from drake_nav.bench import _error_row, run_bench
 from drake_nav.cli import main
 from drake_nav.profiles import OverrideError
+from drake_nav.results_file import read_results
 from drake_nav.sweep import combination_slug, parse_sets
 
 #: Columns that depend on the machine's load, not on the episode.
@@ -97,6 +98,7 @@ def test_a_sweep_is_for_bench_only(capsys):
     assert "a list of values is a sweep: only drake-nav bench runs one" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_the_grid_with_a_column_per_swept_field(small, tmp_path):
     """2 seeds x 2 values: 4 rows per method, each carrying its value; the summary and figures
     per combination; resumed, nothing runs; a new value runs only its episodes; a sweep over
@@ -148,6 +150,7 @@ def test_a_sweep_runs_the_grid_with_a_column_per_swept_field(small, tmp_path):
         run_bench([str(small)], ["gvo"], overrides=["gvo.n_actions=100"], **args)
 
 
+@pytest.mark.slow
 def test_plot_redraws_a_sweeps_figures(small, tmp_path):
     out = tmp_path / "bench"
     run_bench(
@@ -161,6 +164,7 @@ def test_plot_redraws_a_sweeps_figures(small, tmp_path):
 # --- backends -------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_a_worker_lost_mid_episode_runs_it_again(small, tmp_path):
     """Every odd seed kills its worker once: each episode still has exactly one row, none an
     error (the ones that died ran again, and so did those their death took down)."""
@@ -180,6 +184,7 @@ def test_a_worker_lost_mid_episode_runs_it_again(small, tmp_path):
     assert report["ran"] == 6
 
 
+@pytest.mark.slow
 def test_an_episode_that_always_kills_its_worker_becomes_an_error_row(small, tmp_path):
     out = tmp_path / "bench"
     run_bench(
@@ -194,6 +199,7 @@ def test_an_episode_that_always_kills_its_worker_becomes_an_error_row(small, tmp
     assert 3 <= len(list(small.parent.glob("death_*"))) <= 4
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_the_bench_and_its_workers(small, tmp_path):
     out = tmp_path / "bench"
     cmd = [sys.executable, "-m", "drake_nav.cli", "bench", str(small), "--methods", "gvo,dwa"]
@@ -232,6 +238,7 @@ def test_the_ray_backend_needs_ray_and_says_how_to_install_it(monkeypatch, capsy
     assert "--address = 'auto': is for --backend ray" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ray_gives_the_rows_of_the_process_backend(small, tmp_path):
     """A 2-seed x 2-value sweep on one scene: the same 4 rows per method on both backends
     (every column but the wall-clock ones), the run files back in the parent's DIR/runs/."""
@@ -260,6 +267,7 @@ def test_ray_gives_the_rows_of_the_process_backend(small, tmp_path):
         assert a.read_bytes() == b.read_bytes()
 
 
+@pytest.mark.slow
 def test_ray_runs_a_lost_episode_again(small, tmp_path):
     ray = pytest.importorskip("ray")
     # Ray's workers do not have tests/ on their path: send this module's runner by value.

@@ -166,7 +166,7 @@ def test_odometry_system_samples_the_body_pose():
 
     from drake_nav.params import OdometryParams
 
-    dut = odometry.Odometry(2, OdometryParams(), np.array([0.0, 0.0, 0.0]))
+    dut = odometry.Odometry(2, OdometryParams(), initial_pose=np.array([0.0, 0.0, 0.0]))
     context = dut.CreateDefaultContext()
     np.testing.assert_array_equal(dut.GetOutputPort("robot_pose").Eval(context), [0, 0, 0])
     X = RigidTransform(RollPitchYaw(0, 0, 2.5), [1.0, -2.0, 0.0])

@@ -1,6 +1,7 @@
 """Scan clustering and the static map (paper Sec. III-A and Algorithm 3, line 2). Pure numpy.
 
-One scan is processed in these steps (each a function below, driven by :func:`process_scan`):
+One scan is processed in these steps (each a function, driven by :func:`process_scan`; the
+map lives in :mod:`occupancy`, the circle fit in :mod:`circle_fit`):
 
 1. :func:`scan_points_world` — the scan's valid returns as world points, from the ranges, the
    beam angles and the robot's pose (odometry). NaN, inf, zero and negative ranges are dropped.
@@ -25,18 +26,28 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from sklearn.cluster import DBSCAN
 
+from drake_nav.algorithms.circle_fit import _centre_guess, fit_circles
+from drake_nav.algorithms.occupancy import (
+    MapGrid,
+    _update_map,
+    _update_owners,
+    clear_footprints,
+    explained_by_map,
+    seen_free,
+)
+
 __all__ = [
-    "CircleFit",
-    "MapGrid",
+    "DYNAMIC",
+    "NO_RETURN",
+    "STATIC",
+    "ScanClassification",
+    "add_pose_uncertainty",
+    "arc_is_convex",
     "cluster_stats",
     "dbscan_labels",
-    "explained_by_map",
     "extends_mapped_surface",
-    "fit_circle",
-    "fit_circles",
-    "near_moving_tracks",
+    "process_scan",
     "scan_points_world",
-    "update_log_odds",
 ]
 
 
@@ -59,83 +70,6 @@ def scan_points_world(
     th = pose[2] + np.asarray(angles, float)[idx]
     pts = np.column_stack([pose[0] + r[idx] * np.cos(th), pose[1] + r[idx] * np.sin(th)])
     return idx, pts
-
-
-def near_moving_tracks(points: np.ndarray, predicted: np.ndarray, gate: float) -> np.ndarray:
-    """(K,) bool: points within ``gate`` (m) of any predicted moving-track position (T, 2)."""
-    if len(points) == 0 or len(predicted) == 0:
-        return np.zeros(len(points), bool)
-    d2 = np.sum((points[:, None, :] - predicted[None, :, :]) ** 2, axis=2)
-    return np.any(d2 <= gate**2, axis=1)
-
-
-@dc.dataclass(frozen=True)
-class MapGrid:
-    """Geometry of the occupancy grid: rows are y, columns are x (as in StaticMap)."""
-
-    origin: np.ndarray  # (2,) m, lower-left corner
-    resolution: float  # m
-    shape: tuple[int, int]  # (rows, cols)
-
-    @classmethod
-    def around(cls, bounds: list[float], margin: float, resolution: float) -> "MapGrid":
-        """A grid covering ``bounds`` (x_min, y_min, x_max, y_max) plus ``margin`` (m)."""
-        x0, y0, x1, y1 = bounds
-        origin = np.array([x0 - margin, y0 - margin])
-        cols = int(np.ceil((x1 - x0 + 2 * margin) / resolution))
-        rows = int(np.ceil((y1 - y0 + 2 * margin) / resolution))
-        return cls(origin, float(resolution), (rows, cols))
-
-    def flat_index(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Flat cell indices of points and a mask of those inside the grid."""
-        ij = np.floor((np.asarray(points, float) - self.origin) / self.resolution).astype(np.int64)
-        rows, cols = self.shape
-        inside = (ij[:, 0] >= 0) & (ij[:, 0] < cols) & (ij[:, 1] >= 0) & (ij[:, 1] < rows)
-        return ij[:, 1] * cols + ij[:, 0], inside
-
-
-def explained_by_map(
-    points: np.ndarray, log_odds: np.ndarray, grid: MapGrid, threshold: float
-) -> np.ndarray:
-    """(K,) bool: points on or next to (8-neighbourhood) a cell with log-odds >= threshold.
-
-    The neighbourhood absorbs the scatter of a surface's returns over adjacent cells (range
-    noise, grazing incidence), so a wall seen at a slant does not break into unexplained
-    fragments that look like people.
-    """
-    ij = np.floor((np.asarray(points, float) - grid.origin) / grid.resolution).astype(np.int64)
-    rows, cols = grid.shape
-    out = np.zeros(len(points), bool)
-    for di in (-1, 0, 1):
-        for dj in (-1, 0, 1):
-            c, r = ij[:, 0] + dj, ij[:, 1] + di
-            inside = (c >= 0) & (c < cols) & (r >= 0) & (r < rows)
-            out[inside] |= log_odds[r[inside], c[inside]] >= threshold
-    return out
-
-
-def seen_free(
-    points: list[np.ndarray], log_odds: np.ndarray, grid: MapGrid, level: float, share: float
-) -> np.ndarray:
-    """(C,) bool: at least ``share`` of each cluster's returns fell on cells the map had seen
-    free (log-odds at most ``-level``; cells off the grid count as unknown, 0).
-
-    The evidence of motion: a person who walked somewhere stands where the beams went through
-    a moment before, so the returns of their near side fall on floor seen free. A static
-    surface's returns fall on cells no beam ever passed (beams stop at a surface), however its
-    cluster grows and its fitted centre slides as the robot reveals it; range noise spills a
-    minority of them into the free cell in front. (The fitted centre is no such cue: behind a
-    thin pillar or a small block's corner lies floor the robot saw from elsewhere.)
-    """
-    out = np.zeros(len(points), bool)
-    flat_lo = log_odds.ravel()
-    for k, pts in enumerate(points):
-        if len(pts) == 0:
-            continue
-        flat, inside = grid.flat_index(pts)
-        values = np.where(inside, flat_lo[np.where(inside, flat, 0)], 0.0)
-        out[k] = bool(np.mean(values <= -level) >= share)
-    return out
 
 
 def add_pose_uncertainty(
@@ -233,277 +167,6 @@ def cluster_stats(
     return centroids, extents, counts, members
 
 
-@dc.dataclass(frozen=True)
-class CircleFit:
-    """A person's centre from the visible arc of a circle."""
-
-    center: np.ndarray  # (2,) m
-    radius: float  # m
-    cov: np.ndarray  # (2, 2) m^2, covariance of the centre
-    rms: float  # m, RMS of the radial residuals
-    radius_meas: float = float("nan")  # m, this arc's own radius estimate (prior removed)
-    radius_meas_var: float = float("inf")  # m^2, its variance (inf: the arc tells nothing)
-
-
-#: Floor on |cos(beam, circle normal)| in the circle fit's noise model.
-GRAZING_FLOOR = 0.3
-
-
-def _centre_guess(points: np.ndarray, sensor: np.ndarray, radius: float) -> np.ndarray:
-    """The centroid pushed away from the sensor by 2r/pi (a half arc's centroid offset)."""
-    centroid = points.mean(axis=0)
-    view = centroid - sensor
-    dist = np.linalg.norm(view)
-    u = view / dist if dist > 1e-9 else np.array([1.0, 0.0])
-    return centroid + (2.0 / np.pi) * radius * u
-
-
-def fit_circle(
-    points: np.ndarray,
-    sensor: np.ndarray,
-    radius_prior: float,
-    radius_std: float,
-    noise_std: float,
-    floor_std: float,
-    iterations: int = 8,
-    known_radius: tuple[float, float] | None = None,
-    initial_center: np.ndarray | None = None,
-) -> CircleFit:
-    """Fit a circle to the visible arc of a person; the centre is the measurement.
-
-    The lidar sees only the near side of a person: the centroid of the arc sits short of the
-    centre (by about 0.19 m for a 0.3 m cylinder seen across its width), so the centre is
-    fitted. Gauss-Newton on the radial residuals ``|p_i - c| - r`` with a Gaussian prior on the
-    radius (``radius_prior`` +- ``radius_std``), started from the centroid pushed away from the
-    sensor by ``2 r / pi`` (or from ``initial_center``). Range noise moves a return along its
-    beam, so each residual's noise is ``noise_std * |cos(beam, normal)|`` (floored at
-    GRAZING_FLOOR where the beam grazes the circle).
-
-    The covariance of the centre is ``s^2 (J^T W J + prior)^-1`` marginalised to the centre,
-    with ``s`` the larger of ``noise_std`` and the fit's RMS residual (in range-noise units),
-    plus ``floor_std^2`` on each axis for the model error (people are not cylinders).
-
-    The arc's own information on the radius (the fit with the population prior removed) is
-    returned as ``radius_meas`` +- ``radius_meas_var`` for the tracker, which learns each
-    person's radius; ``known_radius`` = (mean, variance) from that track then conditions the
-    centre (a Gaussian update of the joint centre-radius estimate), shrinking its uncertainty
-    along the line of sight. :func:`fit_circles` does the same for many arcs at once.
-
-    Args:
-        points: (K, 2) the cluster's world points (K >= 1).
-        sensor: (2,) the sensor's world position.
-        radius_prior, radius_std: m, population prior on a person's radius.
-        noise_std: m, range noise of the lidar.
-        floor_std: m, floor on the centre's standard deviation per axis.
-        iterations: Gauss-Newton iterations.
-        known_radius: (m, m^2) the track's radius estimate, or None.
-        initial_center: (2,) m, a starting guess (the track's prediction), or None.
-    """
-    return fit_circles(
-        [points],
-        sensor,
-        radius_prior,
-        radius_std,
-        noise_std,
-        floor_std,
-        iterations,
-        [known_radius],
-        [initial_center],
-    )[0]
-
-
-def fit_circles(
-    point_sets: list[np.ndarray],
-    sensor: np.ndarray,
-    radius_prior: float,
-    radius_std: float,
-    noise_std: float,
-    floor_std: float,
-    iterations: int = 8,
-    known_radii: list | None = None,
-    initial_centers: list | None = None,
-) -> list[CircleFit]:
-    """:func:`fit_circle` for many arcs at once (vectorised over arcs; same results)."""
-    n = len(point_sets)
-    if n == 0:
-        return []
-    sensor = np.asarray(sensor, float)
-    known_radii = known_radii or [None] * n
-    initial_centers = initial_centers or [None] * n
-    kmax = max(len(p) for p in point_sets)
-    P = np.zeros((n, kmax, 2))
-    M = np.zeros((n, kmax))
-    for i, pts in enumerate(point_sets):
-        P[i, : len(pts)] = pts
-        M[i, : len(pts)] = 1.0
-    counts = M.sum(axis=1)
-    c = np.empty((n, 2))
-    r = np.empty(n)
-    for i, pts in enumerate(point_sets):
-        c[i] = (
-            _centre_guess(np.asarray(pts, float), sensor, radius_prior)
-            if initial_centers[i] is None
-            else initial_centers[i]
-        )
-        r[i] = radius_prior if known_radii[i] is None else known_radii[i][0]
-    w_prior = (noise_std / radius_std) ** 2  # the prior as a pseudo-residual weight
-    rays = P - sensor
-    rays /= np.maximum(np.linalg.norm(rays, axis=2), 1e-9)[..., None]
-    H = np.tile(np.eye(3), (n, 1, 1))
-    for _ in range(iterations):
-        diff = P - c[:, None, :]
-        norm = np.maximum(np.linalg.norm(diff, axis=2), 1e-9)
-        res = (norm - r[:, None]) * M
-        J = np.stack([-diff[..., 0] / norm, -diff[..., 1] / norm, -np.ones_like(norm)], -1)
-        proj = np.maximum(np.abs(np.sum(rays * diff, axis=2) / norm), GRAZING_FLOOR)
-        w = M / proj**2
-        Jw = J * w[..., None]
-        H = np.einsum("nki,nkj->nij", Jw, J)
-        H[:, 2, 2] += w_prior
-        g = np.einsum("nki,nk->ni", Jw, res)
-        g[:, 2] += w_prior * (r - radius_prior)
-        step = np.linalg.solve(H + 1e-9 * np.eye(3), -g[..., None])[..., 0]
-        c = c + step[:, :2]
-        r = np.clip(r + step[:, 2], 0.3 * radius_prior, 2.0 * radius_prior)
-        if np.max(np.abs(step)) < 1e-5:  # 10 um: far below the noise
-            break
-    diff = P - c[:, None, :]
-    norm = np.maximum(np.linalg.norm(diff, axis=2), 1e-9)
-    proj = np.maximum(np.abs(np.sum(rays * diff, axis=2) / norm), GRAZING_FLOOR)
-    rms = np.sqrt(np.sum((((norm - r[:, None]) / proj) ** 2) * M, axis=1) / counts)
-    s2 = np.maximum(noise_std, rms) ** 2
-    cov3s = s2[:, None, None] * np.linalg.inv(H + 1e-12 * np.eye(3))
-    fits = []
-    for i in range(n):
-        cov3 = cov3s[i]
-        theta = np.array([c[i, 0], c[i, 1], r[i]])
-        # The arc's own radius information: the posterior's minus the population prior's.
-        prior_var = radius_std**2 * s2[i] / noise_std**2
-        info = 1.0 / cov3[2, 2] - 1.0 / prior_var
-        r_meas, r_meas_var = float("nan"), float("inf")
-        if info > 1e-9:
-            r_meas_var = 1.0 / info
-            r_meas = r_meas_var * (r[i] / cov3[2, 2] - radius_prior / prior_var)
-        known = known_radii[i]
-        if known is not None and np.isfinite(known[1]):
-            gain = cov3[:, 2] / (cov3[2, 2] + known[1])
-            theta = theta + gain * (known[0] - theta[2])
-            cov3 = cov3 - np.outer(gain, cov3[2, :])
-        cov = cov3[:2, :2]
-        cov = 0.5 * (cov + cov.T) + floor_std**2 * np.eye(2)
-        fits.append(
-            CircleFit(
-                center=theta[:2],
-                radius=float(theta[2]),
-                cov=cov,
-                rms=float(rms[i]),
-                radius_meas=float(r_meas),
-                radius_meas_var=float(r_meas_var),
-            )
-        )
-    return fits
-
-
-def _beam_spacing(unit: np.ndarray) -> float:
-    """Angle (rad) between neighbouring beams (the smallest, at least 1e-6)."""
-    if len(unit) < 2:
-        return np.pi
-    ang = np.unwrap(np.arctan2(unit[:, 1], unit[:, 0]))
-    return float(max(np.min(np.abs(np.diff(ang))), 1e-6))
-
-
-def update_log_odds(
-    log_odds: np.ndarray,
-    grid: MapGrid,
-    sensor: np.ndarray,
-    beam_ends: np.ndarray,
-    beam_hit: np.ndarray,
-    static_hit: np.ndarray,
-    *,
-    hit: float,
-    miss: float,
-    clamp: float,
-    clear_range: float,
-) -> np.ndarray:
-    """One scan's occupancy update (log-odds), returning a new array.
-
-    Every beam clears the cells it crosses up to one cell short of its end (or up to
-    ``clear_range`` for beams with no return); static returns raise their end cell. A cell is
-    changed once per scan however many beams cross it. Values are clamped to
-    ``[-clamp, clamp]`` so that the map can always clear again.
-
-    Args:
-        log_odds: (rows, cols) current map (not modified).
-        grid: its geometry.
-        sensor: (2,) sensor position.
-        beam_ends: (B, 2) end points of the beams (the hit point, or the point at
-            clear_range for beams with no return).
-        beam_hit: (B,) bool, the beam ended on a return.
-        static_hit: (B,) bool, the beam's return is static (raises its cell).
-        hit, miss: log-odds added / removed.
-        clamp: bound on |log-odds|.
-        clear_range: m, how far free space is cleared along a beam.
-    """
-    out = log_odds.copy()
-    flat_out = out.ravel()
-    sensor = np.asarray(sensor, float)
-    vec = beam_ends - sensor
-    norm = np.maximum(np.linalg.norm(vec, axis=1), 1e-9)
-    length = np.minimum(norm, clear_range)
-    unit = vec / norm[:, None]
-    res = grid.resolution
-    # Free space: a sample every cell width along each beam, stopping one cell short of a hit;
-    # odd beams are sampled half a cell later than even ones, so that a cell whose corner one
-    # beam crosses between two samples is caught by its neighbour. Near the sensor neighbouring
-    # beams cross the same cells, so only every k-th beam is sampled there, k the largest
-    # power of two with k * spacing * distance <= a cell width.
-    ds = res
-    stop = np.where(beam_hit, length - res, length)
-    free = np.zeros(flat_out.size, bool)
-    rows, cols = grid.shape
-    spacing = _beam_spacing(unit)
-    ox, oy = sensor[0] - grid.origin[0], sensor[1] - grid.origin[1]
-    d0 = 0.0
-    k = 1
-    while 2 * k * spacing * ds <= ds:  # the first band's k at distance ds
-        k *= 2
-    n_beams = len(stop)
-    all_beams = np.arange(n_beams)
-    while True:
-        d1 = ds / (spacing * k) if k > 1 else np.inf  # beyond d1 the band's k is too sparse
-        # Representatives (every k-th beam) are sampled over the band; a beam in between that
-        # reaches farther than its representative (a depth jump) is sampled from where the
-        # representative stops, so nothing it crosses is missed.
-        rep = np.minimum(all_beams - all_beams % k, n_beams - 1)
-        is_rep = all_beams % k == 0
-        start_d = np.where(is_rep, d0, np.maximum(d0, stop[rep]))
-        end_d = np.minimum(stop, d1 - 1e-12)
-        j0 = np.maximum(np.ceil(start_d / ds), 1).astype(np.int64)
-        j1 = np.floor(np.minimum(end_d, 1e6) / ds).astype(np.int64)
-        counts = np.maximum(j1 - j0 + 1, 0)
-        total = int(counts.sum())
-        if total:
-            b = np.repeat(all_beams, counts)
-            first = np.repeat(np.cumsum(counts) - counts, counts)
-            stagger = 0.5 * ((b // k) % 2)
-            dist = (np.arange(total) - first + np.repeat(j0, counts) - stagger) * ds
-            cx = np.floor((ox + unit[b, 0] * dist) / res).astype(np.int64)
-            cy = np.floor((oy + unit[b, 1] * dist) / res).astype(np.int64)
-            inside = (cx >= 0) & (cx < cols) & (cy >= 0) & (cy < rows)
-            free[cy[inside] * cols + cx[inside]] = True
-        if k == 1:
-            break
-        d0, k = d1, k // 2
-    occupied = np.zeros(flat_out.size, bool)
-    flat, inside = grid.flat_index(beam_ends[beam_hit & static_hit])
-    occupied[flat[inside]] = True
-    free &= ~occupied
-    flat_out[free] -= miss
-    flat_out[occupied] += hit
-    np.clip(out, -clamp, clamp, out=out)
-    return out
-
-
 #: Per-beam classes of a processed scan.
 NO_RETURN, STATIC, DYNAMIC = -1, 0, 1
 
@@ -590,35 +253,6 @@ def arc_is_convex(points: np.ndarray, sensor: np.ndarray, radius: float, noise_s
     return bulge >= 0.4 * expected
 
 
-def clear_footprints(
-    log_odds: np.ndarray, grid: MapGrid, centers: np.ndarray, radii: np.ndarray
-) -> None:
-    """Unmark (in place, to at most 0: unknown) the cells whose centres lie within ``radii`` of
-    ``centers``: where a walking person is, nothing static can be.
-
-    This is what frees the spot where a person stood long enough to be mapped and then walked
-    off toward the robot, hiding that spot from the lidar with its own body (the beams that
-    would clear it end on the person). Callers pass the person's radius less one cell, so the
-    surface cells of a wall the person brushes past stay marked.
-    """
-    res = grid.resolution
-    rows, cols = log_odds.shape
-    for (cx, cy), r in zip(np.asarray(centers, float), np.asarray(radii, float), strict=True):
-        if not (np.isfinite(cx) and np.isfinite(cy)) or r <= 0:
-            continue
-        i0 = max(int(np.floor((cy - r - grid.origin[1]) / res)), 0)
-        i1 = min(int(np.ceil((cy + r - grid.origin[1]) / res)), rows)
-        j0 = max(int(np.floor((cx - r - grid.origin[0]) / res)), 0)
-        j1 = min(int(np.ceil((cx + r - grid.origin[0]) / res)), cols)
-        if i0 >= i1 or j0 >= j1:
-            continue
-        yc = grid.origin[1] + (np.arange(i0, i1) + 0.5) * res
-        xc = grid.origin[0] + (np.arange(j0, j1) + 0.5) * res
-        inside = (xc[None, :] - cx) ** 2 + (yc[:, None] - cy) ** 2 <= r * r
-        block = log_odds[i0:i1, j0:j1]
-        block[inside] = np.minimum(block[inside], 0.0)
-
-
 def process_scan(
     ranges: np.ndarray,
     angles: np.ndarray,
@@ -678,57 +312,28 @@ def process_scan(
     sensor = np.asarray(pose[:2], float)
     dist = np.linalg.norm(pts - sensor, axis=1)
     moving_xy = track_xy[track_moving]
-    # Gated clustering: returns on a tracked person are that track's cluster without DBSCAN —
-    # unexplained ones within its claim radius (person radius + margin, wider while it
-    # coasts), mapped ones only within its radius + 5 cm (a person who stood still and was
-    # mapped keeps its track and is followed the moment it walks off, without taking in a
-    # wall beside it). DBSCAN clusters the rest of the unexplained returns.
     if track_claim is None:
         track_claim = np.full(len(track_xy), params.person_radius + params.claim_margin)
     on_map = explained_by_map(pts, log_odds, grid, params.log_odds_explained)
-    claimed = np.zeros(len(pts), bool)
-    labels = np.full(len(pts), -1, np.int64)
-    if len(pts) and len(track_xy):
-        d = np.sqrt(np.sum((pts[:, None, :] - track_xy[None, :, :]) ** 2, axis=2))
-        nearest = np.argmin(d, axis=1)
-        dn = d[np.arange(len(pts)), nearest]
-        body = params.person_radius + 0.05
-        if track_radius is not None:
-            body = track_radius[nearest, 0] + 0.05
-        claimed = np.where(on_map, dn <= body, dn <= track_claim[nearest])
-        labels[claimed] = nearest[claimed]
+    claimed, labels = _gate_to_tracks(pts, on_map, track_xy, track_radius, track_claim, params)
     explained = on_map & ~claimed
     to_cluster = ~explained & ~claimed & (dist <= params.cluster_range)
     sub = np.flatnonzero(to_cluster)
     free_labels = dbscan_labels(pts[sub], params.eps, params.min_samples)
     labels[sub] = np.where(free_labels >= 0, free_labels + len(track_xy), -1)
     centroids, extents, counts, members = cluster_stats(pts, labels)
-    point_dynamic = np.zeros(len(pts), bool)
-    point_unmarked = np.zeros(len(pts), bool)  # static but not (yet) marking the map
-    point_owner = np.full(len(pts), -1, np.int64)  # the settled track a marking return is on
-    keep, owners, knowns, starts = [], [], [], []
-    for k in np.flatnonzero(extents <= params.max_person_extent):
-        mem = members[k]
-        if not np.any(claimed[mem]) and extends_mapped_surface(
-            pts, mem, explained, 1.5 * params.eps
-        ):
-            continue  # newly revealed static surface (e.g. behind a person who walked on)
-        if not arc_is_convex(pts[mem], sensor, params.person_radius, noise_std):
-            continue  # flat: a piece of wall, not a person
-        owner = -1
-        if len(track_xy):
-            guess = _centre_guess(pts[mem], sensor, params.person_radius)
-            d = np.linalg.norm(track_xy - guess, axis=1)
-            j = int(np.argmin(d))
-            owner = j if d[j] <= params.track_gate else -1
-        keep.append(k)
-        owners.append(owner)
-        knowns.append(
-            (float(track_radius[owner, 0]), float(track_radius[owner, 1]))
-            if owner >= 0 and track_radius is not None
-            else None
-        )
-        starts.append(track_xy[owner] if owner >= 0 else None)
+    keep, owners, knowns, starts = _person_candidates(
+        pts,
+        members,
+        extents,
+        claimed,
+        explained,
+        sensor,
+        track_xy,
+        track_radius,
+        params,
+        noise_std,
+    )
     fits = fit_circles(
         [pts[members[k]] for k in keep],
         sensor,
@@ -739,77 +344,31 @@ def process_scan(
         known_radii=knowns,
         initial_centers=starts,
     )
-    dynamic = []
-    for k, owner in zip(keep, owners, strict=True):
-        mem = members[k]
-        is_dyn = owner >= 0 and bool(track_moving[owner])
-        dynamic.append(is_dyn)
-        if is_dyn:
-            point_dynamic[mem] = True
-        elif owner < 0 or not track_settled[owner]:
-            point_unmarked[mem] = True
-        elif track_ids is not None:
-            point_owner[mem] = int(track_ids[owner])
-    # Unexplained returns near a moving track that no person cluster took: the person's loose
-    # returns (within a person's radius of the predicted centre, plus a margin).
-    loose = to_cluster & ~point_dynamic & (labels < 0)
-    if np.any(loose) and len(moving_xy):
-        d = np.min(np.linalg.norm(pts[loose, None, :] - moving_xy[None], axis=2), axis=1)
-        near = np.flatnonzero(loose)[d <= params.person_radius + 0.15]
-        point_dynamic[near] = True
+    dynamic, point_dynamic, point_unmarked, point_owner = _point_classes(
+        len(pts), members, keep, owners, track_moving, track_settled, track_ids
+    )
+    _take_loose_returns(pts, to_cluster, labels, point_dynamic, moving_xy, params)
     is_static = ~point_dynamic
     beam_class[idx] = np.where(is_static, STATIC, DYNAMIC)
-    # Map: every beam clears free space; static returns (but pending people) mark their cell.
-    th = pose[2] + np.asarray(angles, float)
-    r = np.asarray(ranges, float)
-    hit = np.isfinite(r) & (r > 0)
-    far = np.where(hit, np.minimum(r, params.clear_range), params.clear_range)
-    ends = sensor + far[:, None] * np.column_stack([np.cos(th), np.sin(th)])
     marks = np.zeros(m, bool)
     marks[idx] = is_static & ~point_unmarked
-    within = hit & (r <= params.clear_range)
-    new_log_odds = update_log_odds(
-        log_odds,
-        grid,
-        sensor,
-        ends,
-        within,
-        marks,
-        hit=params.log_odds_hit,
-        miss=params.log_odds_miss,
-        clamp=params.log_odds_max,
-        clear_range=params.clear_range,
-    )
-    beyond = hit & marks & ~within
-    if np.any(beyond):
-        ends_far = sensor + r[beyond, None] * np.column_stack(
-            [np.cos(th[beyond]), np.sin(th[beyond])]
-        )
-        flat, inside = grid.flat_index(ends_far)
-        flat_lo = new_log_odds.ravel()
-        flat_lo[np.unique(flat[inside])] += params.log_odds_hit
-        np.clip(new_log_odds, -params.log_odds_max, params.log_odds_max, out=new_log_odds)
+    new_log_odds, ends = _update_map(ranges, angles, pose, sensor, marks, log_odds, grid, params)
     new_owners = None
     if cell_owners is not None:
-        new_owners = cell_owners.copy()
-        flat_owner = new_owners.ravel()
-        beam_owner = np.full(m, -1, np.int64)
-        beam_owner[idx] = point_owner
-        flat, inside = grid.flat_index(ends[marks])
-        flat_owner[flat[inside]] = beam_owner[marks][inside]
-        if track_ids is not None and np.any(track_moving):
-            # A moving track frees what its own returns marked, and what a standing track's
-            # returns marked where it overlaps that track's body: two people cannot overlap, so
-            # they are one person who walked off (the tracker may have started a new track).
-            r = np.full(len(track_xy), params.person_radius)
-            if track_radius is not None:
-                r = np.asarray(track_radius, float)[:, 0]
-            gap = np.linalg.norm(track_xy[:, None, :] - moving_xy[None, :, :], axis=2)
-            overlap = np.any(gap < r[:, None] + r[track_moving][None, :], axis=1)
-            release = np.asarray(track_ids)[track_moving | overlap]
-            freed = np.isin(flat_owner, release)
-            new_log_odds.ravel()[freed] = np.minimum(new_log_odds.ravel()[freed], 0.0)
-            flat_owner[freed] = -1
+        new_owners = _update_owners(
+            cell_owners,
+            new_log_odds,
+            grid,
+            idx,
+            point_owner,
+            ends,
+            marks,
+            track_xy,
+            track_moving,
+            track_radius,
+            track_ids,
+            params,
+        )
     if len(moving_xy):
         radii = np.full(len(track_xy), params.person_radius)
         if track_radius is not None:
@@ -837,3 +396,88 @@ def process_scan(
         owners=new_owners,
         seen_free=free,
     )
+
+
+def _gate_to_tracks(pts, on_map, track_xy, track_radius, track_claim, params):
+    """Gated clustering: returns on a tracked person are that track's cluster without DBSCAN.
+
+    Unexplained returns within the track's claim radius (person radius + margin, wider while
+    it coasts); mapped ones only within its radius + 5 cm (a person who stood still and was
+    mapped keeps its track and is followed the moment it walks off, without taking in a wall
+    beside it). Returns (claimed (N,) bool, labels (N,) the track index or -1).
+    """
+    claimed = np.zeros(len(pts), bool)
+    labels = np.full(len(pts), -1, np.int64)
+    if len(pts) and len(track_xy):
+        d = np.sqrt(np.sum((pts[:, None, :] - track_xy[None, :, :]) ** 2, axis=2))
+        nearest = np.argmin(d, axis=1)
+        dn = d[np.arange(len(pts)), nearest]
+        body = params.person_radius + 0.05
+        if track_radius is not None:
+            body = track_radius[nearest, 0] + 0.05
+        claimed = np.where(on_map, dn <= body, dn <= track_claim[nearest])
+        labels[claimed] = nearest[claimed]
+    return claimed, labels
+
+
+def _person_candidates(
+    pts, members, extents, claimed, explained, sensor, track_xy, track_radius, params, noise_std
+):
+    """The person-sized clusters that stand out from the map and bulge like a person, each
+    with the track it belongs to (-1: none), that track's radius estimate and its position
+    (the circle fit's start)."""
+    keep, owners, knowns, starts = [], [], [], []
+    for k in np.flatnonzero(extents <= params.max_person_extent):
+        mem = members[k]
+        if not np.any(claimed[mem]) and extends_mapped_surface(
+            pts, mem, explained, 1.5 * params.eps
+        ):
+            continue  # newly revealed static surface (e.g. behind a person who walked on)
+        if not arc_is_convex(pts[mem], sensor, params.person_radius, noise_std):
+            continue  # flat: a piece of wall, not a person
+        owner = -1
+        if len(track_xy):
+            guess = _centre_guess(pts[mem], sensor, params.person_radius)
+            d = np.linalg.norm(track_xy - guess, axis=1)
+            j = int(np.argmin(d))
+            owner = j if d[j] <= params.track_gate else -1
+        keep.append(k)
+        owners.append(owner)
+        knowns.append(
+            (float(track_radius[owner, 0]), float(track_radius[owner, 1]))
+            if owner >= 0 and track_radius is not None
+            else None
+        )
+        starts.append(track_xy[owner] if owner >= 0 else None)
+    return keep, owners, knowns, starts
+
+
+def _point_classes(n, members, keep, owners, track_moving, track_settled, track_ids):
+    """Per candidate whether it is dynamic (its track moves), and per return: dynamic, static
+    but not marking the map (a person not settled), and the settled track it is on."""
+    point_dynamic = np.zeros(n, bool)
+    point_unmarked = np.zeros(n, bool)  # static but not (yet) marking the map
+    point_owner = np.full(n, -1, np.int64)  # the settled track a marking return is on
+    dynamic = []
+    for k, owner in zip(keep, owners, strict=True):
+        mem = members[k]
+        is_dyn = owner >= 0 and bool(track_moving[owner])
+        dynamic.append(is_dyn)
+        if is_dyn:
+            point_dynamic[mem] = True
+        elif owner < 0 or not track_settled[owner]:
+            point_unmarked[mem] = True
+        elif track_ids is not None:
+            point_owner[mem] = int(track_ids[owner])
+    return dynamic, point_dynamic, point_unmarked, point_owner
+
+
+def _take_loose_returns(pts, to_cluster, labels, point_dynamic, moving_xy, params) -> None:
+    """Unexplained returns near a moving track that no person cluster took are the person's
+    loose returns (within a person's radius of the predicted centre, plus a margin): dynamic
+    (``point_dynamic`` is set in place)."""
+    loose = to_cluster & ~point_dynamic & (labels < 0)
+    if np.any(loose) and len(moving_xy):
+        d = np.min(np.linalg.norm(pts[loose, None, :] - moving_xy[None], axis=2), axis=1)
+        near = np.flatnonzero(loose)[d <= params.person_radius + 0.15]
+        point_dynamic[near] = True

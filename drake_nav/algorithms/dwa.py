@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_nav.algorithms.gvo import static_distances
+from drake_nav.algorithms.gvo_static import static_distances
 from drake_nav.algorithms.kinematics import arc_poses, wrap_angle
 
 __all__ = ["DWADecision", "arc_clearance", "dwa_decide", "dwa_scores", "dynamic_window"]

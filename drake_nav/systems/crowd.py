@@ -3,6 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.algorithms.crowd import (
     Agenda,
     OrcaCrowd,
@@ -14,9 +15,7 @@ from drake_nav.algorithms.crowd import (
     social_force_step,
 )
 
-__all__ = ["CROWD_OFFSET", "CrowdSimulator"]
-
-CROWD_OFFSET = 0.0  # s, the crowd updates at t = 0, T, 2T, ...
+__all__ = ["CrowdSimulator"]
 
 
 class CrowdSimulator(LeafSystem):
@@ -61,6 +60,7 @@ class CrowdSimulator(LeafSystem):
     def __init__(
         self,
         agenda: Agenda,
+        *,
         radii: np.ndarray,
         models,
         polygons: list,
@@ -101,13 +101,13 @@ class CrowdSimulator(LeafSystem):
         self._desired = self.DeclareDiscreteState(BasicVector(np.zeros(2 * n)))
         self._target = self.DeclareDiscreteState(np.zeros(n))
         self._wait = self.DeclareDiscreteState(np.full(n, -1e9))
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, CROWD_OFFSET, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, schedule.CROWD, self._update)
         self.DeclareStateOutputPort("desired_velocities", self._desired)
 
     def _update(self, context: Context, discrete: DiscreteValues) -> None:
         t = context.get_time()
-        states = self.get_input_port(0).Eval(context).reshape(self._n, 4)
-        robot = self.get_input_port(1).Eval(context)
+        states = self.GetInputPort("pedestrian_states").Eval(context).reshape(self._n, 4)
+        robot = self.GetInputPort("robot_state").Eval(context)
         pos, vel = states[:, :2], states[:, 2:]
         target = context.get_discrete_state(self._target).get_value().astype(int)
         wait = context.get_discrete_state(self._wait).get_value().copy()

@@ -10,6 +10,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.primitives import MatrixGain, Saturation
 
+from drake_nav import schedule
 from drake_nav.params import PlatformParams
 
 __all__ = ["AccelerationLimiter", "DiffDriveController", "wheel_speed_matrix"]
@@ -52,11 +53,11 @@ class AccelerationLimiter(LeafSystem):
         self._step = np.array([platform.a_max, platform.alpha_max]) / rate_hz
         self.DeclareVectorInputPort("command", 2)
         state = self.DeclareDiscreteState(2)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, schedule.DIFF_DRIVE, self._update)
         self.DeclareStateOutputPort("limited_command", state)
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        target = self.get_input_port(0).Eval(context)
+        target = self.GetInputPort("command").Eval(context)
         if not np.all(np.isfinite(target)):
             target = np.zeros(2)
         current = context.get_discrete_state_vector().value()

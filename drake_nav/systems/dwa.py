@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.algorithms.dwa import dwa_decide
 from drake_nav.messages import Tracks
 from drake_nav.params import DWAParams, PlatformParams
@@ -42,9 +43,10 @@ class DWAPlanner(LeafSystem):
         self,
         params: DWAParams,
         platform: PlatformParams,
+        *,
         goal_tolerance: float,
         period: float,
-        offset: float = 5e-3,
+        offset: float = schedule.DWA,
     ):
         super().__init__()
         self._params, self._platform = params, platform

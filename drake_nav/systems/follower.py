@@ -4,13 +4,13 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.algorithms.klancar import STATUSES, follow_step
 from drake_nav.messages import Path
 from drake_nav.params import FollowerParams, PlatformParams
 
-__all__ = ["FOLLOWER_OFFSET", "KlancarFollower"]
+__all__ = ["KlancarFollower"]
 
-FOLLOWER_OFFSET = 4e-3  # s after the scan (after the planner)
 
 # Discrete state: [v, w, e1, e2, e3, progress, cross_track, status code].
 _V, _W, _E, _S, _CT, _STATUS = 0, 1, slice(2, 5), 5, 6, 7
@@ -20,7 +20,7 @@ _SIZE = 8
 class KlancarFollower(LeafSystem):
     """Follows ``path`` with Klancar's controller (see :mod:`drake_nav.algorithms.klancar`).
 
-    Periodic at the control rate (scan-synchronous, offset FOLLOWER_OFFSET). The error is to
+    Periodic at the control rate (scan-synchronous, offset ``schedule.FOLLOWER``). The error is to
     the closest point of the path, the reference actions are taken ``lookahead`` ahead; the
     reference speed is the cruise speed limited by curvature (|w| <= w_max), v_max, a stop at
     the goal and the acceleration limits, so a path replaced mid-run changes the command by
@@ -58,9 +58,10 @@ class KlancarFollower(LeafSystem):
         self,
         params: FollowerParams,
         platform: PlatformParams,
+        *,
         goal_tolerance: float,
         period: float,
-        offset: float = FOLLOWER_OFFSET,
+        offset: float = schedule.FOLLOWER,
     ):
         super().__init__()
         self._params, self._platform = params, platform

@@ -3,6 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.params import FollowerParams, PlatformParams
 
@@ -56,9 +57,10 @@ class GoalReference(LeafSystem):
         self,
         follower: FollowerParams,
         platform: PlatformParams,
+        *,
         goal_tolerance: float,
         period: float,
-        offset: float = 4e-3,
+        offset: float = schedule.GOAL_REFERENCE,
     ):
         super().__init__()
         self._v, self._platform, self._tol = follower.v_cruise, platform, goal_tolerance

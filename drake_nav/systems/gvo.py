@@ -6,13 +6,13 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_nav.algorithms.gvo import derived_thresholds, gvo_decide
+from drake_nav import schedule
+from drake_nav.algorithms.gvo import gvo_decide
+from drake_nav.algorithms.gvo_actions import derived_thresholds
 from drake_nav.messages import StaticMap, Tracks
 from drake_nav.params import GVOParams, PlatformParams
 
-__all__ = ["GVO_OFFSET", "GVODiagnostics", "GVOSelector"]
-
-GVO_OFFSET = 5e-3  # s after the scan (after the follower)
+__all__ = ["GVODiagnostics", "GVOSelector"]
 
 
 @dc.dataclass(frozen=True)
@@ -42,7 +42,7 @@ class GVODiagnostics:
 class GVOSelector(LeafSystem):
     """Chooses the command among sampled (v, w) actions that avoid static points and people.
 
-    Periodic at the control rate (offset GVO_OFFSET, after the follower). Passes the
+    Periodic at the control rate (offset ``schedule.GVO``, after the follower). Passes the
     follower's ``reference_action`` through when nothing is near (``follow``); otherwise picks
     the accepted action nearest it, or the one that stays free longest, or stops
     (see :mod:`drake_nav.algorithms.gvo`). Uses the confirmed tracks. A non-finite input stops
@@ -88,10 +88,11 @@ class GVOSelector(LeafSystem):
         self,
         params: GVOParams,
         platform: PlatformParams,
+        *,
         period: float,
         acceleration_window: float | None = None,
         cruise_speed: float | None = None,
-        offset: float = GVO_OFFSET,
+        offset: float = schedule.GVO,
     ):
         super().__init__()
         self._params, self._platform = params, platform
@@ -103,7 +104,7 @@ class GVOSelector(LeafSystem):
         self.DeclareAbstractInputPort("static_points", AbstractValue.Make(np.zeros((0, 2))))
         self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
         empty_map = StaticMap(np.zeros(2), 1.0, np.zeros((1, 1)), t=-1.0)
-        self._map_port = self.DeclareAbstractInputPort("static_map", AbstractValue.Make(empty_map))
+        self.DeclareAbstractInputPort("static_map", AbstractValue.Make(empty_map))
         self._command = self.DeclareDiscreteState(2)
         self._diag = self.DeclareAbstractState(AbstractValue.Make(GVODiagnostics()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -127,10 +128,10 @@ class GVOSelector(LeafSystem):
             return
         if (
             self._params.static_map
-            and self._map_port.HasValue(context)
+            and self.GetInputPort("static_map").HasValue(context)
             and np.all(np.isfinite(pose))
         ):
-            static_map: StaticMap = self._map_port.Eval(context)
+            static_map: StaticMap = self.GetInputPort("static_map").Eval(context)
             if static_map.t >= 0:
                 cells = static_map.occupied_points()
                 reach = derived_thresholds(self._params, self._platform, self._cruise).dis_sta

@@ -7,6 +7,7 @@ from pydrake.geometry import Sphere as DrakeSphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import Context, LeafSystem, State
 
+from drake_nav import schedule
 from drake_nav.algorithms.raycast import ShapeSet, cast_rays
 from drake_nav.messages import LidarScan, ScanTruth
 from drake_nav.params import LidarParams
@@ -72,6 +73,7 @@ class Lidar2D(LeafSystem):
         X_FS: RigidTransform,
         targets: dict[GeometryId, int],
         params: LidarParams,
+        *,
         seed: int = 0,
         faults=None,
         appearing_boxes=(),
@@ -132,7 +134,7 @@ class Lidar2D(LeafSystem):
         empty_truth = ScanTruth(np.full((n, 2), np.nan), np.full(n, -1), 0.0)
         self._scan_index = self.DeclareAbstractState(AbstractValue.Make(empty_scan))
         self._truth_index = self.DeclareAbstractState(AbstractValue.Make(empty_truth))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, schedule.LIDAR, self._update)
         self.DeclareStateOutputPort("scan", self._scan_index)
         self.DeclareStateOutputPort("scan_truth", self._truth_index)
 
@@ -190,7 +192,7 @@ class Lidar2D(LeafSystem):
         t = context.get_time()
         if self._dropped(t):
             return  # no scan: the last one stays on the port
-        query = self.get_input_port(0).Eval(context)
+        query = self.GetInputPort("geometry_query").Eval(context)
         true_ranges, labels, X_WS = self.cast(query, t)
         tick = round(t * p.rate_hz)
         noisy = true_ranges

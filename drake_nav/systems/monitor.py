@@ -3,12 +3,14 @@
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
+from drake_nav import schedule
+from drake_nav.metrics import EPISODE_OUTCOMES
 from drake_nav.scenario import Scenario, static_distance
 
 __all__ = ["OUTCOMES", "EpisodeMonitor"]
 
 #: Outcome codes (index) of the monitor's state.
-OUTCOMES = ("running", "success", "collision", "timeout")
+OUTCOMES = ("running", *EPISODE_OUTCOMES)
 
 PERSONAL_SPACE = 0.45  # m, surface to surface
 DANGER_DISTANCE = 0.2  # m, surface to surface (as CrowdNav counts it)
@@ -75,7 +77,7 @@ class EpisodeMonitor(LeafSystem):
         x0[_LX], x0[_LY] = scenario.robot.start[:2]
         x0[_IMPACT] = x0[_T_GOAL] = -1.0
         self._state = self.DeclareDiscreteState(x0)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, schedule.MONITOR, self._update)
         self.DeclareStateOutputPort("metrics", self._state)
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:

@@ -7,6 +7,7 @@ from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
+from drake_nav import schedule
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.params import OdometryParams
 from drake_nav.seeding import rng_for
@@ -57,6 +58,7 @@ class Odometry(LeafSystem):
         self,
         body_index: BodyIndex,
         params: OdometryParams,
+        *,
         initial_pose: np.ndarray,
         seed: int = 0,
     ):
@@ -86,13 +88,15 @@ class Odometry(LeafSystem):
         self._pose = self.DeclareDiscreteState(initial_pose)
         self._velocity = self.DeclareDiscreteState(2)
         self._internal = self.DeclareDiscreteState(internal)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / params.rate_hz, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            1.0 / params.rate_hz, schedule.ODOMETRY, self._update
+        )
         self.DeclareStateOutputPort("robot_pose", self._pose)
         self.DeclareStateOutputPort("robot_velocity", self._velocity)
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        X = self.get_input_port(0).Eval(context)[self._index]
-        V = self.get_input_port(1).Eval(context)[self._index]
+        X = self.GetInputPort("body_poses").Eval(context)[self._index]
+        V = self.GetInputPort("body_spatial_velocities").Eval(context)[self._index]
         true = planar_state(X, V)
         old = context.get_discrete_state(self._internal).value()
         new = old.copy()

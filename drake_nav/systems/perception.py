@@ -11,22 +11,19 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_nav.algorithms.clustering import MapGrid, add_pose_uncertainty, process_scan
+from drake_nav import schedule
+from drake_nav.algorithms.clustering import add_pose_uncertainty, process_scan
+from drake_nav.algorithms.occupancy import MapGrid
 from drake_nav.algorithms.tracking import TrackState, tracker_step
 from drake_nav.messages import Clusters, LidarScan, StaticMap, Tracks
 from drake_nav.params import ClustererParams, TrackerParams
 
 __all__ = [
-    "CLUSTERER_OFFSET",
-    "TRACKER_OFFSET",
     "KalmanTracker",
     "LidarClusterer",
     "clusterer_track_inputs",
     "tracks_message",
 ]
-
-CLUSTERER_OFFSET = 1e-3  # s after the scan
-TRACKER_OFFSET = 2e-3  # s after the scan
 
 
 def tracks_message(state: TrackState, params: TrackerParams) -> Tracks:
@@ -113,12 +110,13 @@ class LidarClusterer(LeafSystem):
     def __init__(
         self,
         params: ClustererParams,
+        *,
         bounds: list[float],
         num_beams: int,
         period: float,
         noise_std: float,
         tracker_params: TrackerParams,
-        offset: float = CLUSTERER_OFFSET,
+        offset: float = schedule.CLUSTERER,
         pose_std: tuple[float, float] = (0.0, 0.0),
     ):
         super().__init__()
@@ -252,8 +250,9 @@ class KalmanTracker(LeafSystem):
     def __init__(
         self,
         params: TrackerParams,
+        *,
         period: float,
-        offset: float = TRACKER_OFFSET,
+        offset: float = schedule.TRACKER,
         radius_prior: tuple[float, float] = (0.3, 0.05),
         fov: float = 1.5 * np.pi,
         range_max: float = 10.0,
@@ -263,9 +262,9 @@ class KalmanTracker(LeafSystem):
         self._radius_prior = radius_prior
         self._fov, self._range_max = float(fov), float(range_max)
         self.DeclareAbstractInputPort("clusters", AbstractValue.Make(Clusters.empty(-1.0)))
-        self._pose_port = self.DeclareVectorInputPort("robot_pose", 3)
+        self.DeclareVectorInputPort("robot_pose", 3)
         empty_scan = LidarScan(np.full(2, np.inf), np.array([-1.0, 1.0]), t=-1.0)
-        self._scan_port = self.DeclareAbstractInputPort("scan", AbstractValue.Make(empty_scan))
+        self.DeclareAbstractInputPort("scan", AbstractValue.Make(empty_scan))
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackState.empty(-1.0)))
         self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks.empty(-1.0)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -280,16 +279,16 @@ class KalmanTracker(LeafSystem):
             old = TrackState.empty(clusters.t)
         sensor, scan = None, None
         wants_pose = self._params.coast_unseen or self._params.coast_occluded
-        if wants_pose and self._pose_port.HasValue(context):
-            pose = self._pose_port.Eval(context)
+        if wants_pose and self.GetInputPort("robot_pose").HasValue(context):
+            pose = self.GetInputPort("robot_pose").Eval(context)
             if np.all(np.isfinite(pose)):
                 sensor = (*pose, self._fov, self._range_max)
         if (
             self._params.coast_occluded
             and sensor is not None
-            and self._scan_port.HasValue(context)
+            and self.GetInputPort("scan").HasValue(context)
         ):
-            message: LidarScan = self._scan_port.Eval(context)
+            message: LidarScan = self.GetInputPort("scan").Eval(context)
             if abs(message.t - clusters.t) < 1e-9:  # the scan these clusters came from
                 scan = (message.angles, message.ranges)
         new = tracker_step(

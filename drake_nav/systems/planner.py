@@ -8,15 +8,17 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_nav.algorithms.gvo import ATTACHED_GAP
-from drake_nav.algorithms.rrt_star import ClearanceMap, length_bound, plan_path
+from drake_nav import schedule
+from drake_nav.algorithms.clearance import ClearanceMap
+from drake_nav.algorithms.gvo_people import ATTACHED_GAP
+from drake_nav.algorithms.rrt_problem import length_bound
+from drake_nav.algorithms.rrt_star import plan_path
 from drake_nav.messages import Path, StaticMap
 from drake_nav.params import PlannerParams
 from drake_nav.seeding import rng_for
 
-__all__ = ["PLANNER_OFFSET", "PlannerStats", "RRTStarPlanner", "path_from_plan"]
+__all__ = ["PlannerStats", "RRTStarPlanner", "path_from_plan"]
 
-PLANNER_OFFSET = 3e-3  # s after the scan (after clusterer and tracker)
 
 #: m the robot must move for the stall clock (PlannerParams.stall_time) to restart.
 STALL_DISTANCE = 0.1
@@ -79,7 +81,7 @@ def _plan_length(result) -> float:
 class RRTStarPlanner(LeafSystem):
     """Plans a smooth path from the robot to the goal on the static map (paper Algorithm 1).
 
-    Periodic at the scan rate (offset PLANNER_OFFSET after the scan). It plans once the first
+    Periodic at the scan rate (offset ``schedule.PLANNER`` after the scan). It plans once the first
     static map exists, and replans when the goal changes, when newly mapped static cells come
     within the robot radius + half the clearance margin of the path ahead, when the robot
     strays more than ``replan_deviation`` from the path, or (after a failure) when the map has
@@ -139,11 +141,12 @@ class RRTStarPlanner(LeafSystem):
     def __init__(
         self,
         params: PlannerParams,
+        *,
         robot_radius: float,
         kappa_max: float,
         period: float,
         seed: int = 0,
-        offset: float = PLANNER_OFFSET,
+        offset: float = schedule.PLANNER,
     ):
         super().__init__()
         self._params = params
@@ -157,10 +160,6 @@ class RRTStarPlanner(LeafSystem):
         self._path = self.DeclareAbstractState(AbstractValue.Make(Path.failed("none", t=-1.0)))
         self._stats = self.DeclareAbstractState(AbstractValue.Make(PlannerStats()))
         self._map_t = self.DeclareAbstractState(AbstractValue.Make(-1.0))
-        # The cells standing people had marked when the current path was planned.
-        self._planned_people = self.DeclareAbstractState(
-            AbstractValue.Make(np.zeros((0, 0), bool))
-        )
         # (t s, x m, y m): when and where the robot last moved STALL_DISTANCE.
         self._moved = self.DeclareAbstractState(AbstractValue.Make((0.0, np.nan, np.nan)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
@@ -217,30 +216,17 @@ class RRTStarPlanner(LeafSystem):
         stats: PlannerStats = context.get_abstract_state(int(self._stats)).get_value()
         planned_map_t = context.get_abstract_state(int(self._map_t)).get_value()
         t = context.get_time()
-        moved_t, mx, my = context.get_abstract_state(int(self._moved)).get_value()
-        if not np.hypot(pose[0] - mx, pose[1] - my) < STALL_DISTANCE:  # (nan: the first)
-            moved_t = t
-            state.get_mutable_abstract_state(int(self._moved)).set_value(
-                (t, float(pose[0]), float(pose[1]))
-            )
+        moved_t = self._note_motion(context, state, pose, t)
         cmap = ClearanceMap.from_occupancy(
             static_map.occupied(), static_map.origin, static_map.resolution
         )
         berth = self._params.standing_berth
-        people = new_people = np.zeros((0, 0), bool)
-        if berth > 0.0:  # (0: off, no per-scan work then)
-            # People who stand free only: a track on a block's end or against a wall is most
-            # often a piece of that structure, which will not walk off.
-            people = static_map.free_person_occupied(ATTACHED_GAP)
-            planned = context.get_abstract_state(int(self._planned_people)).get_value()
-            # Only people mapped since the plan can make a "berth" replan (the plan kept the
-            # berth from the others, or could not): never a replan at every scan.
-            new_people = people & ~planned if planned.shape == people.shape else people
+        people = self._standing_people(static_map)
         reason = self._why(
             path,
             stats,
             cmap,
-            lambda: cmap.with_berth(new_people, berth) if berth > 0.0 else cmap,
+            lambda: cmap.with_berth(people, berth) if berth > 0.0 else cmap,
             pose,
             goal,
             static_map.t,
@@ -254,8 +240,52 @@ class RRTStarPlanner(LeafSystem):
         state.get_mutable_abstract_state(int(self._moved)).set_value(
             (t, float(pose[0]), float(pose[1]))
         )
-        berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
         start = time.perf_counter()
+        result, kept, turned = self._replan(pose, goal, cmap, people, reason, stats.plans)
+        ms = (time.perf_counter() - start) * 1e3
+        new_path = path_from_plan(result, context.get_time())
+        state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
+        state.get_mutable_abstract_state(int(self._stats)).set_value(
+            PlannerStats(
+                stats.plans + 1,
+                ms,
+                (*stats.times_ms, ms),
+                (*stats.reasons, reason),
+                tuple(float(g) for g in goal),
+                (*stats.berths, kept),
+                (*stats.turns, turned and result.status == "ok"),
+                (*stats.sources, new_path.source),
+                (*stats.lengths, new_path.length),
+            )
+        )
+        state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
+
+    def _note_motion(self, context: Context, state: State, pose, t: float) -> float:
+        """The last time (s) the robot had moved STALL_DISTANCE from where it was then."""
+        moved_t, mx, my = context.get_abstract_state(int(self._moved)).get_value()
+        if not np.hypot(pose[0] - mx, pose[1] - my) < STALL_DISTANCE:  # (nan: the first)
+            moved_t = t
+            state.get_mutable_abstract_state(int(self._moved)).set_value(
+                (t, float(pose[0]), float(pose[1]))
+            )
+        return moved_t
+
+    def _standing_people(self, static_map: StaticMap) -> np.ndarray:
+        """The cells people who stand free marked (empty with the berth off). A path that kept
+        the berth keeps it from those who stood at its plan, so only people mapped since can
+        make a "berth" replan."""
+        if self._params.standing_berth <= 0.0:  # (0: off, no per-scan work then)
+            return np.zeros((0, 0), bool)
+        # People who stand free only: a track on a block's end or against a wall is most
+        # often a piece of that structure, which will not walk off.
+        return static_map.free_person_occupied(ATTACHED_GAP)
+
+    def _replan(self, pose, goal, cmap: ClearanceMap, people, reason: str, plans: int):
+        """One replan: the berth-keeping search where it can pay (within ``berth_detour`` of
+        the plain path), then the plain one, then one turning in place at the start. Returns
+        (the plan, whether it keeps the berth, whether it turns in place)."""
+        berth = self._params.standing_berth
+        berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
         # After a failure, retry on the map as is (no second, berth-keeping search).
         tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
         tries += [(cmap, False), (cmap, True)]
@@ -280,7 +310,7 @@ class RRTStarPlanner(LeafSystem):
                     dc.replace(self._params, sample_budget=left),
                     robot_radius=self._radius,
                     kappa_max=self._kappa,
-                    rng=rng_for(self._seed, "planner", stats.plans),
+                    rng=rng_for(self._seed, "planner", plans),
                     turn_in_place=turned,
                 )
                 spent += made[key].samples
@@ -318,20 +348,4 @@ class RRTStarPlanner(LeafSystem):
             result = plan(grid, turned)
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
-        ms = (time.perf_counter() - start) * 1e3
-        new_path = path_from_plan(result, context.get_time())
-        state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
-        state.get_mutable_abstract_state(int(self._stats)).set_value(
-            PlannerStats(
-                stats.plans + 1,
-                ms,
-                (*stats.times_ms, ms),
-                (*stats.reasons, reason),
-                tuple(float(g) for g in goal),
-                (*stats.berths, kept),
-                (*stats.turns, turned and result.status == "ok"),
-                (*stats.sources, new_path.source),
-                (*stats.lengths, new_path.length),
-            )
-        )
-        state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
+        return result, kept, turned

@@ -57,6 +57,6 @@ class RobotTruth(LeafSystem):
         self.DeclareVectorOutputPort("robot_state", 5, self._calc)
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        X = self.get_input_port(0).Eval(context)[self._index]
-        V = self.get_input_port(1).Eval(context)[self._index]
+        X = self.GetInputPort("body_poses").Eval(context)[self._index]
+        V = self.GetInputPort("body_spatial_velocities").Eval(context)[self._index]
         output.set_value(planar_state(X, V))
