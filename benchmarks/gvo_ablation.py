@@ -59,6 +59,8 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     ),
     "no_free_space_evidence": ("default", ("tracker.free_space_evidence=false",)),
     "no_pose_uncertainty": ("default", ("clusterer.pose_uncertainty=false",)),
+    "no_bounded_clearing": ("default", ("clusterer.bounded_clearing=false",)),
+    "no_person_escape": ("default", ("gvo.person_escape=false",)),
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),

@@ -395,6 +395,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(
         dest="command", required=True, metavar="COMMAND", parser_class=_Parser
     )
+    _add_check_command(sub)
+    _add_world_command(sub)
+    _add_plan_command(sub)
+    _add_run_command(sub)
+    _add_bench_command(sub)
+    _add_plot_command(sub)
+    _add_render_command(sub)
+    _add_list_command(sub)
+    return parser
+
+
+def _add_check_command(sub) -> None:
     p = sub.add_parser(
         "check",
         help="validate a scenario and print a summary",
@@ -404,6 +416,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="a YAML path or a built-in name")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     p.set_defaults(func=_cmd_check)
+
+
+def _add_world_command(sub) -> None:
     p = sub.add_parser(
         "world",
         help="drive the robot open loop with a constant command",
@@ -432,6 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
         "(and record, with --record)",
     )
     p.set_defaults(func=_cmd_world)
+
+
+def _add_plan_command(sub) -> None:
     p = sub.add_parser(
         "plan",
         help="plan once on the scenario's known static geometry",
@@ -452,6 +470,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_profile_arguments(p)
     p.set_defaults(func=_cmd_plan)
+
+
+def _add_run_command(sub) -> None:
     p = sub.add_parser(
         "run",
         help="run a navigation episode and write its result",
@@ -480,6 +501,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_profile_arguments(p)
     p.set_defaults(func=_cmd_run)
+
+
+def _add_bench_command(sub) -> None:
     p = sub.add_parser(
         "bench",
         help="run scenarios x methods x seeds; summary and the paper's figures",
@@ -522,6 +546,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_profile_arguments(p, sweep=True)
     p.set_defaults(func=_cmd_bench)
+
+
+def _add_plot_command(sub) -> None:
     p = sub.add_parser(
         "plot",
         help="draw the paper's figures of an episode or bench directory",
@@ -532,6 +559,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("dir", metavar="DIR", help="an episode or bench directory")
     p.set_defaults(func=_cmd_plot)
+
+
+def _add_render_command(sub) -> None:
     p = sub.add_parser(
         "render",
         help="an episode's top-down video (GIF or MP4)",
@@ -554,13 +584,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_render)
+
+
+def _add_list_command(sub) -> None:
     p = sub.add_parser(
         "list",
         help="list the built-in scenarios",
         description="List the names of the built-in scenarios.",
     )
     p.set_defaults(func=_cmd_list)
-    return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:

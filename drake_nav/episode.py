@@ -248,6 +248,70 @@ class _EventLog:
                 self._note(t, "gvo", "go", f"moving again ({diag.mode})")
 
 
+class _Recorder:
+    """What an episode keeps besides the loggers, read once per scan: the confirmed tracks,
+    every new path of the planner and (``scans``) the lidar's scans with their true labels."""
+
+    def __init__(self, nav, root, scans: bool) -> None:
+        self.nav = nav
+        self.tr_ctx = nav.tracker.GetMyContextFromRoot(root)
+        self.pl_ctx = nav.planner.GetMyContextFromRoot(root) if nav.planner is not None else None
+        self.li_ctx = nav.lidar.GetMyContextFromRoot(root) if scans else None
+        self.track_rows, self.last_t, self.paths, self.last_path = [], -1.0, [], None
+        self.scan_rows, self.scan_angles, self.last_scan = [], None, -1.0
+
+    def sample(self) -> None:
+        nav = self.nav
+        tracks = nav.tracker.GetOutputPort("tracks").Eval(self.tr_ctx)
+        if tracks.t > self.last_t:
+            self.last_t = tracks.t
+            for i in np.flatnonzero(tracks.confirmed):
+                self.track_rows.append(
+                    [
+                        tracks.t,
+                        int(tracks.ids[i]),
+                        *tracks.means[i],
+                        *tracks.covs[i].ravel(),
+                        int(tracks.moving[i]),
+                    ]
+                )
+        if self.pl_ctx is not None:
+            path = nav.planner.GetOutputPort("path").Eval(self.pl_ctx)
+            key = (path.t, path.status, len(path))
+            if key != self.last_path:
+                self.last_path = key
+                if path.status == "ok":
+                    self.paths.append((path.t, path.x.copy(), path.y.copy(), path.source))
+        if self.li_ctx is not None:
+            scan = nav.lidar.GetOutputPort("scan").Eval(self.li_ctx)
+            if scan.t > self.last_scan:
+                self.last_scan = scan.t
+                truth = nav.lidar.GetOutputPort("scan_truth").Eval(self.li_ctx)
+                self.scan_rows.append(
+                    (
+                        float(scan.t),
+                        np.array(scan.ranges, float),
+                        np.array(truth.labels, np.int16),
+                    )
+                )
+                self.scan_angles = np.array(scan.angles, float)
+
+
+def _trajectory(nav, root) -> tuple[np.ndarray, list]:
+    """The ground-truth loggers as one array, ``t, x, y, yaw, v, w, ped<i>_x, ped<i>_y``."""
+    robot = nav.robot_log.FindLog(root)
+    peds = nav.pedestrian_log.FindLog(root)
+    t = robot.sample_times()
+    traj = np.column_stack([t, robot.data().T])
+    columns = ["t", "x", "y", "yaw", "v", "w"]
+    if peds.data().shape[0]:
+        pd = peds.data().T.reshape(len(t), -1, 4)[:, :, :2].reshape(len(t), -1)
+        traj = np.column_stack([traj, pd])
+        for i in range(pd.shape[1] // 2):
+            columns += [f"ped{i}_x", f"ped{i}_y"]
+    return traj, columns
+
+
 def run_episode(
     scenario: Scenario,
     method: str = "gvo_rrt",
@@ -296,12 +360,8 @@ def run_episode(
         sim.Initialize()
         root = sim.get_context()
         period = scenario.params.lidar.period
-        tr_ctx = nav.tracker.GetMyContextFromRoot(root)
         mon_ctx = nav.monitor.GetMyContextFromRoot(root)
-        pl_ctx = nav.planner.GetMyContextFromRoot(root) if nav.planner is not None else None
-        track_rows, last_t, paths, last_path = [], -1.0, [], None
-        scan_rows, scan_angles, last_scan = [], None, -1.0
-        li_ctx = nav.lidar.GetMyContextFromRoot(root) if scans else None
+        recorder = _Recorder(nav, root, scans)
         log = _EventLog(nav, root, period)
         start = time.perf_counter()
         k = 0
@@ -309,39 +369,7 @@ def run_episode(
             k += 1
             t_next = min(k * period, scenario.time_limit + 0.011)
             status = sim.AdvanceTo(t_next)
-            tracks = nav.tracker.GetOutputPort("tracks").Eval(tr_ctx)
-            if tracks.t > last_t:
-                last_t = tracks.t
-                for i in np.flatnonzero(tracks.confirmed):
-                    track_rows.append(
-                        [
-                            tracks.t,
-                            int(tracks.ids[i]),
-                            *tracks.means[i],
-                            *tracks.covs[i].ravel(),
-                            int(tracks.moving[i]),
-                        ]
-                    )
-            if pl_ctx is not None:
-                path = nav.planner.GetOutputPort("path").Eval(pl_ctx)
-                key = (path.t, path.status, len(path))
-                if key != last_path:
-                    last_path = key
-                    if path.status == "ok":
-                        paths.append((path.t, path.x.copy(), path.y.copy(), path.source))
-            if li_ctx is not None:
-                scan = nav.lidar.GetOutputPort("scan").Eval(li_ctx)
-                if scan.t > last_scan:
-                    last_scan = scan.t
-                    truth = nav.lidar.GetOutputPort("scan_truth").Eval(li_ctx)
-                    scan_rows.append(
-                        (
-                            float(scan.t),
-                            np.array(scan.ranges, float),
-                            np.array(truth.labels, np.int16),
-                        )
-                    )
-                    scan_angles = np.array(scan.angles, float)
+            recorder.sample()
             log.check(t_next)
             state = nav.monitor.GetOutputPort("metrics").Eval(mon_ctx)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
@@ -356,16 +384,7 @@ def run_episode(
     metrics = metrics_from_state(np.asarray(state))
     if metrics["outcome"] == "running":  # the loop ran past the limit without a verdict
         metrics["outcome"] = "timeout"
-    robot = nav.robot_log.FindLog(root)
-    peds = nav.pedestrian_log.FindLog(root)
-    t = robot.sample_times()
-    traj = np.column_stack([t, robot.data().T])
-    columns = ["t", "x", "y", "yaw", "v", "w"]
-    if peds.data().shape[0]:
-        pd = peds.data().T.reshape(len(t), -1, 4)[:, :, :2].reshape(len(t), -1)
-        traj = np.column_stack([traj, pd])
-        for i in range(pd.shape[1] // 2):
-            columns += [f"ped{i}_x", f"ped{i}_y"]
+    traj, columns = _trajectory(nav, root)
     social = social_metrics(traj, nav.world.scenario, metrics["outcome"], metrics["path_length"])
     per_component = {key: _stats([dt for _, dt in samples]) for key, samples in times.items()}
     # The control cycle of scan k: the k-th call of every system in it (they all run once per
@@ -387,14 +406,14 @@ def run_episode(
         wall_time_s=wall,
         trajectory=traj,
         trajectory_columns=columns,
-        track_rows=track_rows,
-        paths=paths,
+        track_rows=recorder.track_rows,
+        paths=recorder.paths,
         scenario_source=scenario.source,
         events=log.events,
         profile=profile,
         overrides=overrides,
-        scans=scan_rows,
-        scan_angles=scan_angles,
+        scans=recorder.scan_rows,
+        scan_angles=recorder.scan_angles,
         **social,
     )
 

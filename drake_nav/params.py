@@ -153,6 +153,13 @@ class ClustererParams(_Validated):
     # centre's covariance (False: the fit's own only): with a noisy pose the walls "walked"
     # and the 95% ellipse held 29% of the true positions (stress_odometry_noise)
     pose_uncertainty: bool = True
+    # a beam with no return (inf) clears free space only up to the nearest return among its
+    # neighbours within clearing_window beams (clear_range where they read nothing either),
+    # one cell short; NaN and zero readings clear nothing (False: every beam without a return
+    # clears clear_range): a faulty inf cleared the floor behind a wall, and wall fragments
+    # read as walkers on floor seen free (stress_invalid_beams)
+    bounded_clearing: bool = True
+    clearing_window: int = num(3, ge=1, le=50)  # beams either side
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.log_odds_occupied >= self.log_odds_max:
@@ -355,6 +362,11 @@ class GVOParams(_Validated):
     # place away from one-sided obstacles (None: no escape, as the paper): a robot that range
     # noise or newly mapped cells put inside the margin stopped there for good
     escape_speed: float | None = num(0.1, gt=0.0)
+    # where every action is already inside a person's reach at its first step, the actions
+    # whose arc never comes closer to that person's predicted centre are not violations for
+    # that person (False: every action violates, and the robot stops): a person who stood
+    # still against the robot held it for the rest of the episode (square_crossing)
+    person_escape: bool = True
     # where the accepted action nearest u* stands beside an obstacle ahead on one side while
     # u* moves on, the nearest one turning away from it (False: the nearest, as the paper): at
     # a wall's end its path bends around, the robot turned slowly toward it and stood there

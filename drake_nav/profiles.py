@@ -43,6 +43,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "acceleration_window": None,
         "static_map": False,
         "escape_speed": None,
+        "person_escape": False,
         "turn_away": False,
         "trailing_reach": False,
         "brake_aware_fallback": False,
@@ -55,7 +56,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "full_propagation": False,
         "path_static_range": True,
     },
-    "clusterer": {"pose_uncertainty": False},
+    "clusterer": {"pose_uncertainty": False, "bounded_clearing": False},
     "tracker": {
         "maneuver": False,
         "reacquire": False,

@@ -160,6 +160,50 @@ def _last_at(times: np.ndarray, t: float) -> int:
     return int(np.searchsorted(times, t + 1e-9, side="right")) - 1
 
 
+def _load_scans(run_dir) -> dict:
+    """The directory's scans.npz (``t``, ``ranges``, ``angles``)."""
+    f = Path(run_dir) / "scans.npz"
+    if not f.is_file():
+        raise ConfigError(
+            None,
+            "--scan",
+            str(run_dir),
+            "the directory holds no scans.npz: run the episode with drake-nav run --scans",
+        )
+    with np.load(f) as z:
+        return {k: np.asarray(z[k]) for k in ("t", "ranges", "angles")}
+
+
+def _draw_ellipses(ax, ellipses: list, tracks, rows) -> None:
+    """The 68% ellipses of the tracks in ``rows`` (one scan's), reusing the patches drawn
+    before (``ellipses`` grows as needed); the rest hidden."""
+    from matplotlib.patches import Ellipse
+
+    shown = 0
+    for r in rows:
+        cov = np.array(
+            [
+                [tracks["c00"][r], tracks["c01"][r]],
+                [tracks["c10"][r], tracks["c11"][r]],
+            ]
+        )
+        a, b, ang = _ellipse_axes(cov, ELLIPSE_68_D2)
+        if shown == len(ellipses):
+            ellipses.append(ax.add_patch(Ellipse((0, 0), 1, 1, fc="none", zorder=8)))
+        e = ellipses[shown]
+        moving = tracks["moving"][r] > 0 if "moving" in tracks else True
+        e.set_center((tracks["px"][r], tracks["py"][r]))
+        e.set_width(max(2 * a, 0.05))
+        e.set_height(max(2 * b, 0.05))
+        e.set_angle(np.degrees(ang))
+        e.set_edgecolor(_COLOURS["moving" if moving else "standing"])
+        e.set_linewidth(1.5 if moving else 0.8)
+        e.set_visible(True)
+        shown += 1
+    for e in ellipses[shown:]:
+        e.set_visible(False)
+
+
 def render_run(
     run_dir: "str | Path",
     out: "str | Path",
@@ -184,7 +228,7 @@ def render_run(
         ConfigError: a bad ``fps``, ``out`` suffix, a missing MP4 encoder, a directory that is
             not an episode's, or ``scan`` without ``scans.npz``.
     """
-    from matplotlib.patches import Circle, Ellipse
+    from matplotlib.patches import Circle
 
     from drake_nav.pedestrians import scenario_for_seed
 
@@ -194,18 +238,7 @@ def render_run(
         raise ConfigError(None, "--dpi", dpi, "must be an integer from 20 to 400")
     out = check_video_path(out)
     run = load_run(run_dir)
-    scans = None
-    if scan:
-        f = Path(run_dir) / "scans.npz"
-        if not f.is_file():
-            raise ConfigError(
-                None,
-                "--scan",
-                str(run_dir),
-                "the directory holds no scans.npz: run the episode with drake-nav run --scans",
-            )
-        with np.load(f) as z:
-            scans = {k: np.asarray(z[k]) for k in ("t", "ranges", "angles")}
+    scans = _load_scans(run_dir) if scan else None
     stream = stream or sys.stderr
     scenario = run["scenario"]
     result = run["result"]
@@ -278,31 +311,8 @@ def render_run(
                 sel = pdata[:, 0] == plan_ids[p]
                 path_line.set_data(pdata[sel, 2], pdata[sel, 3])
             q = _last_at(track_times, t)
-            shown = 0
-            if q >= 0:
-                rows = np.flatnonzero(tracks["t"] == track_times[q])
-                for r in rows:
-                    cov = np.array(
-                        [
-                            [tracks["c00"][r], tracks["c01"][r]],
-                            [tracks["c10"][r], tracks["c11"][r]],
-                        ]
-                    )
-                    a, b, ang = _ellipse_axes(cov, ELLIPSE_68_D2)
-                    if shown == len(ellipses):
-                        ellipses.append(ax.add_patch(Ellipse((0, 0), 1, 1, fc="none", zorder=8)))
-                    e = ellipses[shown]
-                    moving = tracks["moving"][r] > 0 if "moving" in tracks else True
-                    e.set_center((tracks["px"][r], tracks["py"][r]))
-                    e.set_width(max(2 * a, 0.05))
-                    e.set_height(max(2 * b, 0.05))
-                    e.set_angle(np.degrees(ang))
-                    e.set_edgecolor(_COLOURS["moving" if moving else "standing"])
-                    e.set_linewidth(1.5 if moving else 0.8)
-                    e.set_visible(True)
-                    shown += 1
-            for e in ellipses[shown:]:
-                e.set_visible(False)
+            rows = np.flatnonzero(tracks["t"] == track_times[q]) if q >= 0 else []
+            _draw_ellipses(ax, ellipses, tracks, rows)
             if scans is not None:
                 s = _last_at(scans["t"], t)
                 if s >= 0:

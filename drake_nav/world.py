@@ -278,50 +278,9 @@ def build_world(
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
 
-    parser = Parser(plant)
-    parser.package_map().Add("drake_nav", str(models_dir()))
-    (robot,) = parser.AddModels(url="package://drake_nav/turtlebot.sdf")
-    base = plant.GetBodyByName("base_link", robot)
-    x, y, yaw = scenario.robot.start
-    plant.SetDefaultFloatingBaseBodyPose(
-        base, RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0])
-    )
-    # Actuator order (the order of the desired-state port) is the order of declaration.
-    actuators = [
-        plant.GetJointActuatorByName(name, robot)
-        for name in ("left_wheel_joint", "right_wheel_joint")
-    ]
-    for actuator in actuators:
-        actuator.set_controller_gains(PdControllerGains(p=0.0, d=WHEEL_DAMPING))
-
-    ground_props = ProximityProperties()
-    ground_props.AddProperty(
-        "material", "coulomb_friction", CoulombFriction(GROUND_FRICTION, GROUND_FRICTION)
-    )
-    # Point-contact stiffnesses combine in series: a stiff floor leaves each body's own
-    # stiffness in charge (stiff wheels, so the rolling radius stays 0.035 m; soft casters).
-    ground_props.AddProperty("material", "point_contact_stiffness", GROUND_STIFFNESS)
-    # A thick box rather than a HalfSpace (which deformable contact warns about), its top face
-    # at z = 0 and reaching well past the room.
-    x0, y0, x1, y1 = scenario.world.bounds
-    ground = plant.RegisterCollisionGeometry(
-        plant.world_body(),
-        RigidTransform([(x0 + x1) / 2, (y0 + y1) / 2, -GROUND_DEPTH / 2]),
-        Box(x1 - x0 + 20.0, y1 - y0 + 20.0, GROUND_DEPTH),
-        "ground",
-        ground_props,
-    )
-
-    static_ids = []
-    if scenario.world.walls:
-        static_ids += _add_walls(plant, scenario.world.bounds)
-    for i, b in enumerate(scenario.world.boxes):
-        X = RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [*b.center, b.height / 2])
-        static_ids.append(_add_static(plant, f"box_{i}", Box(*b.size, b.height), X, _STATIC_RGBA))
-    for i, c in enumerate(scenario.world.cylinders):
-        X = RigidTransform([*c.center, c.height / 2])
-        shape = Cylinder(c.radius, c.height)
-        static_ids.append(_add_static(plant, f"cylinder_{i}", shape, X, _STATIC_RGBA))
+    robot, base, actuators = _add_robot(plant, scenario)
+    ground = _add_ground(plant, scenario.world.bounds)
+    static_ids = _add_static_geometry(plant, scenario.world)
 
     scenario = scenario_for_seed(scenario, seed)  # a generator's people for this seed
     routes = [pedestrian_route(p, seed, i, scenario) for i, p in enumerate(scenario.pedestrians)]
@@ -336,19 +295,12 @@ def build_world(
         a.name() for a in actuators
     ], "wheel actuator order changed"
 
-    inspector = scene_graph.model_inspector()
     robot_ids = [
         gid
         for body_index in plant.GetBodyIndices(robot)
         for gid in plant.GetCollisionGeometriesForBody(plant.get_body(body_index))
     ]
-    if ped_ids:
-        everything = GeometrySet(list(inspector.GetAllGeometryIds()))
-        scene_graph.collision_filter_manager().Apply(
-            CollisionFilterDeclaration()
-            .ExcludeBetween(GeometrySet(ped_ids), everything)
-            .ExcludeWithin(GeometrySet(ped_ids))
-        )
+    _filter_pedestrian_contacts(scene_graph, ped_ids)
 
     models = [scenario.person_model(i) for i in range(len(pedestrians))]
     for i, (instance, route) in enumerate(zip(pedestrians, routes, strict=True)):
@@ -357,21 +309,7 @@ def build_world(
         source = builder.AddNamedSystem(f"pedestrian_{i}_route", _route_source(route))
         builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(instance))
 
-    truth = builder.AddNamedSystem("robot_truth", RobotTruth(base.index()))
-    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
-    builder.Connect(
-        plant.get_body_spatial_velocities_output_port(),
-        truth.GetInputPort("body_spatial_velocities"),
-    )
-    if pedestrians:
-        mux = builder.AddNamedSystem("pedestrian_truth", Multiplexer([4] * len(pedestrians)))
-        for i, instance in enumerate(pedestrians):
-            builder.Connect(plant.get_state_output_port(instance), mux.get_input_port(i))
-        ped_truth = mux.get_output_port()
-    else:
-        ped_truth = builder.AddNamedSystem(
-            "pedestrian_truth", ConstantVectorSource(np.zeros(0))
-        ).get_output_port()
+    truth, ped_truth = _add_truth(builder, plant, base, pedestrians)
     if any(m != "scripted" for m in models):
         _add_crowd(builder, scenario, plant, pedestrians, routes, models, ped_truth, truth)
 
@@ -427,3 +365,92 @@ def add_lidar(builder: DiagramBuilder, world: World, *, seed: int = 0) -> Lidar2
         world.scene_graph.get_query_output_port(), lidar.GetInputPort("geometry_query")
     )
     return lidar
+
+
+def _add_robot(plant, scenario: Scenario):
+    """The Turtlebot at the scenario's start, its wheels' PD velocity servos set."""
+    parser = Parser(plant)
+    parser.package_map().Add("drake_nav", str(models_dir()))
+    (robot,) = parser.AddModels(url="package://drake_nav/turtlebot.sdf")
+    base = plant.GetBodyByName("base_link", robot)
+    x, y, yaw = scenario.robot.start
+    plant.SetDefaultFloatingBaseBodyPose(
+        base, RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0])
+    )
+    # Actuator order (the order of the desired-state port) is the order of declaration.
+    actuators = [
+        plant.GetJointActuatorByName(name, robot)
+        for name in ("left_wheel_joint", "right_wheel_joint")
+    ]
+    for actuator in actuators:
+        actuator.set_controller_gains(PdControllerGains(p=0.0, d=WHEEL_DAMPING))
+    return robot, base, actuators
+
+
+def _add_ground(plant, bounds):
+    """The floor: a thick box, its top face at z = 0, reaching well past the room."""
+    ground_props = ProximityProperties()
+    ground_props.AddProperty(
+        "material", "coulomb_friction", CoulombFriction(GROUND_FRICTION, GROUND_FRICTION)
+    )
+    # Point-contact stiffnesses combine in series: a stiff floor leaves each body's own
+    # stiffness in charge (stiff wheels, so the rolling radius stays 0.035 m; soft casters).
+    ground_props.AddProperty("material", "point_contact_stiffness", GROUND_STIFFNESS)
+    # A thick box rather than a HalfSpace (which deformable contact warns about), its top face
+    # at z = 0 and reaching well past the room.
+    x0, y0, x1, y1 = bounds
+    return plant.RegisterCollisionGeometry(
+        plant.world_body(),
+        RigidTransform([(x0 + x1) / 2, (y0 + y1) / 2, -GROUND_DEPTH / 2]),
+        Box(x1 - x0 + 20.0, y1 - y0 + 20.0, GROUND_DEPTH),
+        "ground",
+        ground_props,
+    )
+
+
+def _add_static_geometry(plant, world) -> list:
+    """Walls, boxes and cylinders, welded; their geometry ids."""
+    static_ids = []
+    if world.walls:
+        static_ids += _add_walls(plant, world.bounds)
+    for i, b in enumerate(world.boxes):
+        X = RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [*b.center, b.height / 2])
+        static_ids.append(_add_static(plant, f"box_{i}", Box(*b.size, b.height), X, _STATIC_RGBA))
+    for i, c in enumerate(world.cylinders):
+        X = RigidTransform([*c.center, c.height / 2])
+        shape = Cylinder(c.radius, c.height)
+        static_ids.append(_add_static(plant, f"cylinder_{i}", shape, X, _STATIC_RGBA))
+    return static_ids
+
+
+def _filter_pedestrian_contacts(scene_graph, ped_ids) -> None:
+    """People walk their script: no contact of theirs with anything is computed."""
+    inspector = scene_graph.model_inspector()
+    if ped_ids:
+        everything = GeometrySet(list(inspector.GetAllGeometryIds()))
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration()
+            .ExcludeBetween(GeometrySet(ped_ids), everything)
+            .ExcludeWithin(GeometrySet(ped_ids))
+        )
+
+
+def _add_truth(builder, plant, base, pedestrians):
+    """The evaluation-only truth outputs: the robot's [x, y, yaw, v, w] and every person's
+    [x, y, vx, vy]."""
+    truth = builder.AddNamedSystem("robot_truth", RobotTruth(base.index()))
+    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        truth.GetInputPort("body_spatial_velocities"),
+    )
+    if pedestrians:
+        mux = builder.AddNamedSystem("pedestrian_truth", Multiplexer([4] * len(pedestrians)))
+        for i, instance in enumerate(pedestrians):
+            builder.Connect(plant.get_state_output_port(instance), mux.get_input_port(i))
+        ped_truth = mux.get_output_port()
+    else:
+        ped_truth = builder.AddNamedSystem(
+            "pedestrian_truth", ConstantVectorSource(np.zeros(0))
+        ).get_output_port()
+    return truth, ped_truth

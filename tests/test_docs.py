@@ -65,3 +65,9 @@ def test_nothing_cites_a_design_file_outside_the_repository():
 def test_code_carries_no_dated_history():
     for path in (ROOT / "drake_nav").rglob("*.py"):
         assert not re.search(r"20\d\d-\d\d-\d\d", path.read_text()), path
+
+
+def test_every_test_file_the_docs_name_exists():
+    for page in PAGES:
+        for name in set(re.findall(r"\btest_[a-z0-9_]+\.py\b", page.read_text())):
+            assert (ROOT / "tests" / name).exists(), f"{page.name}: {name}"

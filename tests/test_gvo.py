@@ -692,3 +692,32 @@ def test_system_static_map_switch_ignores_the_map():
     Simulator(dut, context).AdvanceTo(0.01)
     assert dut.GetOutputPort("diagnostics").Eval(context).mode == "follow"
     np.testing.assert_allclose(dut.GetOutputPort("command").Eval(context), u_star)
+
+
+def test_a_robot_inside_a_standing_persons_reach_moves_away_rather_than_freezes():
+    """A person standing 2 cm behind the robot's back (centres 0.5 m apart, the robot facing
+    away): every action is inside their reach at its first step. The paper's GVO (and
+    person_escape off) stops; with person_escape the arcs that never come closer to them are
+    admissible, and the robot drives on, away (every forward arc from the origin facing +x
+    moves away from a point on -x: the distance grows as x grows)."""
+    tracks = person(-(PL.robot_radius + 0.3 + 0.02), 0.0, 0.0, 0.0, sv=0.02)
+    off = decide(np.zeros((0, 2)), u_star=(0.8, 0.0), tracks=tracks,
+                 params=dc.replace(GP, person_escape=False))  # fmt: skip
+    assert off.mode == "stop" and not off.accepted.any()
+    on = decide(np.zeros((0, 2)), u_star=(0.8, 0.0), tracks=tracks)
+    assert on.mode != "stop" and on.command[0] > 0.0
+    # what it accepts moves away: along each accepted arc the distance never shrinks
+    means = tracks[0]
+    times = np.arange(1, 28) * GP.dt
+    for v, w in on.actions[on.accepted]:
+        xy = arc_poses(ORIGIN, np.array([[v]]), np.array([[w]]), times[None, :])[0, :, :2]
+        d = np.linalg.norm(xy - means[0, :2], axis=1)
+        assert np.all(np.diff(np.concatenate([[np.linalg.norm(means[0, :2])], d])) >= -1e-9)
+
+
+def test_person_escape_never_lets_the_robot_close_on_a_walker():
+    """The same, but the person walks at the robot at 1 m/s: no arc (the robot cannot
+    reverse, v >= 0) keeps its distance from a centre closing at 1 m/s, so it stops."""
+    tracks = person(-(PL.robot_radius + 0.3 + 0.02), 0.0, 1.0, 0.0, sv=0.02)
+    on = decide(np.zeros((0, 2)), u_star=(0.0, 0.0), tracks=tracks)
+    assert not on.accepted[np.abs(on.actions[:, 0]) < 1.0].any()

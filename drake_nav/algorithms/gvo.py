@@ -57,6 +57,7 @@ from drake_nav.algorithms.gvo_people import (
     ATTACHED_GAP,
     _headway_reach,
     _sum_reach,
+    escaping,
     free_standing,
     person_density,
     person_mahalanobis2,
@@ -168,7 +169,15 @@ def evaluate_actions(
                 _headway_reach(actions[:, 0], means, radii, track_moving, pts, params), trail
             ),
         )
-        bad_d[:, people_window] = np.any(m2 < -2.0 * np.log(params.p_th), axis=2)
+        inside_reach = m2 < -2.0 * np.log(params.p_th)  # (A, K, T)
+        if params.person_escape:
+            # Already inside a person's reach whatever the robot does: moving away from them
+            # is no violation (for that person).
+            trapped = np.all(inside_reach[:, 0, :], axis=0)  # (T,)
+            if np.any(trapped):
+                away = escaping(xy[:, people_window], times[people_window], here, means)
+                inside_reach &= ~(away & trapped[None, :])[:, None, :]
+        bad_d[:, people_window] = np.any(inside_reach, axis=2)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
     violated = bad_s | bad_d
     wv, ww = params.w_v, params.w_w

@@ -14,6 +14,7 @@ __all__ = [
     "CREEP_SPEED",
     "OWN_BAND",
     "TRAILING_CONE",
+    "escaping",
     "free_standing",
     "person_density",
     "person_mahalanobis2",
@@ -95,6 +96,18 @@ def person_mahalanobis2(
     shrink = np.maximum(norm - reach, 0.0) / np.maximum(norm, np.float32(1e-12))
     dx, dy = dx * shrink, dy * shrink
     return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
+
+
+def escaping(xy: np.ndarray, times: np.ndarray, here: np.ndarray, means: np.ndarray):
+    """(A, T) bool: the actions whose arc ``xy`` (A, K, 2) at ``times`` (K,) never comes
+    closer to each track's predicted centre ``mu_p + mu_v t`` than the robot is now (``here``)
+    or was at the step before (``person_escape``)."""
+    means = np.asarray(means, float).reshape(-1, 4)
+    centres = means[None, :, :2] + times[:, None, None] * means[None, :, 2:]  # (K, T, 2)
+    d = np.linalg.norm(xy[:, :, None, :] - centres[None], axis=-1)  # (A, K, T)
+    d0 = np.linalg.norm(np.asarray(here, float)[None, :] - means[:, :2], axis=-1)  # (T,)
+    steps = np.concatenate([np.broadcast_to(d0, (len(xy), 1, len(d0))), d], axis=1)
+    return np.all(np.diff(steps, axis=1) >= -1e-9, axis=1)
 
 
 def free_standing(means: np.ndarray, radii: np.ndarray, static_points: np.ndarray) -> np.ndarray:

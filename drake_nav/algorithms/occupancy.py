@@ -224,7 +224,10 @@ def _update_map(ranges, angles, pose, sensor, marks, log_odds, grid, params):
     th = pose[2] + np.asarray(angles, float)
     r = np.asarray(ranges, float)
     hit = np.isfinite(r) & (r > 0)
-    far = np.where(hit, np.minimum(r, params.clear_range), params.clear_range)
+    if params.bounded_clearing:
+        far = np.where(hit, np.minimum(r, params.clear_range), no_return_reach(r, params))
+    else:
+        far = np.where(hit, np.minimum(r, params.clear_range), params.clear_range)
     ends = sensor + far[:, None] * np.column_stack([np.cos(th), np.sin(th)])
     within = hit & (r <= params.clear_range)
     new_log_odds = update_log_odds(
@@ -249,6 +252,28 @@ def _update_map(ranges, angles, pose, sensor, marks, log_odds, grid, params):
         flat_lo[np.unique(flat[inside])] += params.log_odds_hit
         np.clip(new_log_odds, -params.log_odds_max, params.log_odds_max, out=new_log_odds)
     return new_log_odds, ends
+
+
+def no_return_reach(ranges: np.ndarray, params) -> np.ndarray:
+    """(M,) m: how far each beam without a return clears free space (``bounded_clearing``).
+
+    A beam reading inf clears up to the nearest return among its ``clearing_window``
+    neighbours on either side, one cell short, or ``clear_range`` where none of them returned
+    either (open space); a NaN or zero reading, a faulty beam, clears nothing. Values for
+    beams with a return are not used."""
+    r = np.asarray(ranges, float)
+    if len(r) == 0:
+        return np.zeros(0)
+    valid = np.where(np.isfinite(r) & (r > 0), r, np.inf)
+    w = int(params.clearing_window)
+    padded = np.pad(valid, w, constant_values=np.inf)
+    nearest = np.lib.stride_tricks.sliding_window_view(padded, 2 * w + 1).min(axis=1)
+    reach = np.where(
+        np.isfinite(nearest),
+        np.maximum(np.minimum(nearest, params.clear_range) - params.map_resolution, 0.0),
+        params.clear_range,
+    )
+    return np.where(np.isposinf(r), reach, 0.0)
 
 
 def _update_owners(
