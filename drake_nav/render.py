@@ -204,6 +204,45 @@ def _draw_ellipses(ax, ellipses: list, tracks, rows) -> None:
         e.set_visible(False)
 
 
+def _frame(scenario, result: dict, dpi: int, robot_r: float, radii):
+    """The figure of one video frame: the room, start and goal, and the artists each frame
+    moves (path, trace, scan, robot body and heading, people, clock)."""
+    from matplotlib.patches import Circle
+
+    plt = _plt()
+    x0, y0, x1, y1 = scenario.world.bounds
+    width_in = 6.4
+    height_in = width_in * (y1 - y0 + 0.6) / (x1 - x0 + 0.6) + 0.5
+    fig = plt.figure(figsize=(width_in, height_in), dpi=dpi)
+    w_px, h_px = (round(v * dpi) // 2 * 2 for v in (width_in, height_in))
+    fig.set_size_inches(w_px / dpi, h_px / dpi)
+    ax = fig.add_axes((0.08, 0.07, 0.9, 0.86))
+    draw_static(ax, scenario)
+    ax.plot(*scenario.robot.start[:2], "o", color=_COLOURS["start"], ms=6)
+    ax.plot(*scenario.robot.goal, "*", color=_COLOURS["goal"], ms=12)
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.set_ylabel("y (m)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    title = f"{result.get('scenario')} {result.get('method')} seed {result.get('seed')}"
+    ax.set_title(f"{title}: {result.get('outcome')}", fontsize=9)
+    (path_line,) = ax.plot([], [], color=_COLOURS["path"], lw=1.5, zorder=3)
+    (trace,) = ax.plot([], [], color=_COLOURS["trace"], lw=1.0, zorder=4)
+    (scan_pts,) = ax.plot([], [], ".", color=_COLOURS["scan"], ms=1.5, zorder=5)
+    body = Circle((0, 0), robot_r, fc="none", ec=_COLOURS["robot"], lw=1.5, zorder=7)
+    ax.add_patch(body)
+    (heading,) = ax.plot([], [], color=_COLOURS["robot"], lw=1.5, zorder=7)
+    persons = [
+        ax.add_patch(Circle((0, 0), r, fc=_COLOURS["person"], ec="none", zorder=6)) for r in radii
+    ]
+    clock = ax.text(
+        0.01, 0.99, "", transform=ax.transAxes, va="top", fontsize=9, family="monospace",
+        bbox=dict(fc="white", ec="0.6", alpha=0.9),
+    )  # fmt: skip
+    artists = dict(path=path_line, trace=trace, scan=scan_pts, body=body, heading=heading)
+    artists.update(persons=persons, clock=clock)
+    return fig, (w_px, h_px), ax, artists
+
+
 def render_run(
     run_dir: "str | Path",
     out: "str | Path",
@@ -228,7 +267,6 @@ def render_run(
         ConfigError: a bad ``fps``, ``out`` suffix, a missing MP4 encoder, a directory that is
             not an episode's, or ``scan`` without ``scans.npz``.
     """
-    from matplotlib.patches import Circle
 
     from drake_nav.pedestrians import scenario_for_seed
 
@@ -260,36 +298,10 @@ def render_run(
     )
     plan_ids = np.unique(pdata[:, 0]) if len(pdata) else np.zeros(0)
 
-    plt = _plt()
-    x0, y0, x1, y1 = scenario.world.bounds
-    width_in = 6.4
-    height_in = width_in * (y1 - y0 + 0.6) / (x1 - x0 + 0.6) + 0.5
-    fig = plt.figure(figsize=(width_in, height_in), dpi=dpi)
-    w_px, h_px = (round(v * dpi) // 2 * 2 for v in (width_in, height_in))
-    fig.set_size_inches(w_px / dpi, h_px / dpi)
-    ax = fig.add_axes((0.08, 0.07, 0.9, 0.86))
-    draw_static(ax, scenario)
-    ax.plot(*scenario.robot.start[:2], "o", color=_COLOURS["start"], ms=6)
-    ax.plot(*scenario.robot.goal, "*", color=_COLOURS["goal"], ms=12)
-    ax.set_xlabel("x (m)", fontsize=8)
-    ax.set_ylabel("y (m)", fontsize=8)
-    ax.tick_params(labelsize=7)
-    title = f"{result.get('scenario')} {result.get('method')} seed {result.get('seed')}"
-    ax.set_title(f"{title}: {result.get('outcome')}", fontsize=9)
-    (path_line,) = ax.plot([], [], color=_COLOURS["path"], lw=1.5, zorder=3)
-    (trace,) = ax.plot([], [], color=_COLOURS["trace"], lw=1.0, zorder=4)
-    (scan_pts,) = ax.plot([], [], ".", color=_COLOURS["scan"], ms=1.5, zorder=5)
-    body = Circle((0, 0), robot_r, fc="none", ec=_COLOURS["robot"], lw=1.5, zorder=7)
-    ax.add_patch(body)
-    (heading,) = ax.plot([], [], color=_COLOURS["robot"], lw=1.5, zorder=7)
-    persons = [
-        ax.add_patch(Circle((0, 0), r, fc=_COLOURS["person"], ec="none", zorder=6)) for r in radii
-    ]
+    fig, (w_px, h_px), ax, art = _frame(scenario, result, dpi, robot_r, radii)
+    path_line, trace, scan_pts, body = art["path"], art["trace"], art["scan"], art["body"]
+    heading, persons, clock = art["heading"], art["persons"], art["clock"]
     ellipses: list = []
-    clock = ax.text(
-        0.01, 0.99, "", transform=ax.transAxes, va="top", fontsize=9, family="monospace",
-        bbox=dict(fc="white", ec="0.6", alpha=0.9),
-    )  # fmt: skip
 
     t_end = float(t_traj[-1]) if len(t_traj) else 0.0
     times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
@@ -339,7 +351,7 @@ def render_run(
         writer.abort()
         raise
     finally:
-        plt.close(fig)
+        _plt().close(fig)
         if tty:
             stream.write("\n")
     return out
