@@ -72,3 +72,14 @@ def _walk(seen, params, n=45):
         z = np.array([[1.0 + k * DT, 2.0]])
         state = tracker_step(state, k * DT, z, R[None], params, seen_free=np.array([seen]))
     return state
+
+
+def scan_on_empty_map(ranges, angles, pose, grid, params, noise_std=0.02):
+    """process_scan of one scan with no tracks, on an empty map."""
+    from drake_nav.algorithms.clustering import process_scan
+
+    none = np.zeros(0, bool)
+    return process_scan(
+        ranges, angles, pose, np.zeros((0, 2)), none, none, np.zeros(grid.shape), grid, params,
+        noise_std,
+    )  # fmt: skip

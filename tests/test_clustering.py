@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from perception_cases import arc
+from perception_cases import arc, scan_on_empty_map
 
-from drake_nav.algorithms.clustering import arc_is_convex, process_scan, scan_points_world
+from drake_nav.algorithms.clustering import arc_is_convex, scan_points_world
 from drake_nav.algorithms.occupancy import MapGrid
 from drake_nav.params import ClustererParams
 
@@ -31,18 +31,7 @@ def test_process_scan_with_empty_and_invalid_scans():
     pose = np.array([2.0, 2.0, 0.0])
     for ranges in (np.full(811, np.nan), np.full(811, np.inf), np.zeros(811), np.zeros(0)):
         angles = np.linspace(-2.3, 2.3, len(ranges))
-        res = process_scan(
-            ranges,
-            angles,
-            pose,
-            np.zeros((0, 2)),
-            np.zeros(0, bool),
-            np.zeros(0, bool),
-            np.zeros(grid.shape),
-            grid,
-            params,
-            0.02,
-        )
+        res = scan_on_empty_map(ranges, angles, pose, grid, params)
         assert len(res.centers) == 0 and len(res.static_points) == 0
         assert np.all(res.beam_class == -1)
 

@@ -4,9 +4,8 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
-from perception_cases import room_ranges
+from perception_cases import room_ranges, scan_on_empty_map
 
-from drake_nav.algorithms.clustering import process_scan
 from drake_nav.algorithms.occupancy import MapGrid, no_return_reach, update_log_odds
 from drake_nav.params import ClustererParams
 
@@ -51,18 +50,7 @@ def _scan_at_a_wall(bounded: bool):
     ranges = 2.0 / np.cos(angles)  # the wall x = 3
     ranges[60] = np.inf  # straight ahead, a faulty inf
     pose = np.array([1.0, 5.0, 0.0])
-    res = process_scan(
-        ranges,
-        angles,
-        pose,
-        np.zeros((0, 2)),
-        np.zeros(0, bool),
-        np.zeros(0, bool),
-        np.zeros(grid.shape),
-        grid,
-        params,
-        0.02,
-    )
+    res = scan_on_empty_map(ranges, angles, pose, grid, params)
     behind = np.array([[x, 5.0] for x in np.arange(3.5, 6.0, 0.05)])
     flat, inside = grid.flat_index(behind)
     in_front = grid.flat_index(np.array([[2.0, 5.0]]))[0]
