@@ -53,6 +53,15 @@ _TIMED = (
     (crowd, "CrowdSimulator", "crowd"),
 )
 
+#: events.log's line where the path's target changes (messages.PATH_TARGETS; {} the distance
+#: from its end to the goal, m).
+_GOAL_NOTES = {
+    "goal": "planned to the goal",
+    "near_goal": "goal taken by a standing person: planned to the safe pose nearest it,"
+    " {:.2f} m from it (within the goal tolerance)",
+    "wait": "goal blocked by a standing person: waiting {:.2f} m from it until it clears",
+}
+
 #: Timed systems that are not part of the robot's control cycle (the planner runs on demand,
 #: the crowd is the world's).
 _OFF_CYCLE = ("planner", "crowd")
@@ -221,6 +230,13 @@ class _EventLog:
                     f" of the length without it: planned without it"
                     f" (replan: {stats.reasons[-1]})",
                 )
+            if (
+                stats.plans
+                and path.status == "ok"
+                and (path.target != "goal" or self._last.get("planner goal") is not None)
+            ):
+                gap = float(np.hypot(path.x[-1] - path.serves[0], path.y[-1] - path.serves[1]))
+                self._note(t, "planner goal", path.target, _GOAL_NOTES[path.target].format(gap))
             if stats.plans and stats.reasons[-1] == "stalled":
                 self._note(
                     t,

@@ -2,7 +2,8 @@
 
 Each message checks its invariants on construction (shapes, dtypes, finiteness where required)
 and stores read-only numpy copies of its arrays, so a value read from a Drake Context cannot be
-mutated by accident. Messages are small: Drake deep-copies abstract values on every update.
+mutated by accident. Being immutable, a message is its own copy: Drake copies abstract values
+on every update, and ``copy.deepcopy`` of a message returns the message itself.
 
 Frames: ``_W`` arrays are in the world frame; scan angles are in the lidar's sensor frame (x
 ahead, y left). Angles are radians, lengths metres, times seconds of simulated time.
@@ -19,7 +20,9 @@ from drake_nav.algorithms.grid import inside as grid_inside
 __all__ = [
     "PATH_SOURCES",
     "PATH_STATUSES",
+    "PATH_TARGETS",
     "Clusters",
+    "Immutable",
     "LidarScan",
     "MessageError",
     "Path",
@@ -31,6 +34,23 @@ __all__ = [
 
 class MessageError(ValueError):
     """A message whose contents break its invariants."""
+
+
+class Immutable:
+    """A value that never changes after construction, so a copy of it may be itself.
+
+    Drake copies every abstract state value on each update (for a Python object, with
+    ``copy.deepcopy``); a message whose fields are frozen and whose arrays are read-only shares
+    itself instead.
+    """
+
+    __slots__ = ()
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
 
 
 def _array(name: str, cls: str, value: Any, dtype: Any, shape: tuple, finite: bool) -> np.ndarray:
@@ -68,7 +88,7 @@ def _check_time(cls: str, t: float) -> float:
 
 
 @dc.dataclass(frozen=True, eq=False)
-class LidarScan:
+class LidarScan(Immutable):
     """One 2D scan in the sensor frame.
 
     Attributes:
@@ -102,7 +122,7 @@ class LidarScan:
 
 
 @dc.dataclass(frozen=True, eq=False)
-class ScanTruth:
+class ScanTruth(Immutable):
     """Ground truth of one scan, for evaluation only (no navigation system reads it).
 
     Attributes:
@@ -134,7 +154,7 @@ class ScanTruth:
 
 
 @dc.dataclass(frozen=True, eq=False)
-class Clusters:
+class Clusters(Immutable):
     """Person-sized clusters of one scan, the tracker's candidate measurements.
 
     Attributes:
@@ -212,7 +232,7 @@ def _check_covariances(cls: str, name: str, covs: np.ndarray) -> None:
 
 
 @dc.dataclass(frozen=True, eq=False)
-class StaticMap:
+class StaticMap(Immutable):
     """A bounded occupancy grid of the static world, in the world frame.
 
     Cell (i, j) covers x in [origin[0] + j * resolution, + resolution) and y in
@@ -290,7 +310,7 @@ class StaticMap:
 
 
 @dc.dataclass(frozen=True, eq=False)
-class Tracks:
+class Tracks(Immutable):
     """Tracked people: constant-velocity Kalman estimates.
 
     Attributes:
@@ -368,9 +388,14 @@ PATH_STATUSES = ("none", "ok", "no_path", "goal_in_obstacle", "start_in_obstacle
 #: an informed pass (Algorithm 1), or a grid route (``planner.grid_route``, for comparison).
 PATH_SOURCES = ("rrt_first", "rrt_informed", "grid")
 
+#: Where a path leads: to the goal; to the safe point nearest it within the goal tolerance (a
+#: standing person takes the goal); or, where there is none, to a safe place to wait until
+#: the person leaves.
+PATH_TARGETS = ("goal", "near_goal", "wait")
+
 
 @dc.dataclass(frozen=True, eq=False)
-class Path:
+class Path(Immutable):
     """A planned path resampled at fixed spacing.
 
     Attributes:
@@ -383,6 +408,9 @@ class Path:
         t: s, simulated time the path was planned.
         source: one of PATH_SOURCES for a planned path ("" for a path made elsewhere, and
             for a failure).
+        target: one of PATH_TARGETS.
+        goal: (2,) m, the goal a ``near_goal`` or ``wait`` path serves (its end is not the
+            goal); None for a path to the goal (its end).
     """
 
     x: np.ndarray
@@ -394,9 +422,19 @@ class Path:
     reason: str = ""
     t: float = 0.0
     source: str = ""
+    target: str = "goal"
+    goal: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         c = "Path"
+        if self.target not in PATH_TARGETS:
+            raise MessageError(f"{c}.target: {self.target!r} is not one of {PATH_TARGETS}")
+        if self.target == "goal" and self.goal is not None:
+            raise MessageError(f"{c}.goal: a `goal` path carries none (its end is the goal)")
+        if self.target != "goal" and (self.goal is None or self.status != "ok"):
+            raise MessageError(f"{c}.goal: a `{self.target}` path needs points and its goal")
+        if self.goal is not None:
+            object.__setattr__(self, "goal", _array("goal", c, self.goal, float, (2,), True))
         arrays = {
             k: _array(k, c, getattr(self, k), float, (-1,), True)
             for k in ("x", "y", "theta", "curvature", "s")
@@ -422,6 +460,13 @@ class Path:
 
     def __len__(self) -> int:
         return len(self.x)
+
+    @property
+    def serves(self) -> np.ndarray | None:
+        """(2,) m, the goal this path serves: ``goal``, or its end; None without points."""
+        if self.goal is not None:
+            return self.goal
+        return np.array([self.x[-1], self.y[-1]]) if len(self.x) else None
 
     @property
     def length(self) -> float:

@@ -212,6 +212,7 @@ def _add_planner_and_follower(b, scenario, period, seed, odometry, clusterer, go
             kappa_max=kappa_max,
             period=period,
             seed=seed,
+            goal_tolerance=scenario.robot.goal_tolerance,
         ),
     )
     b.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))

@@ -275,10 +275,24 @@ class PlannerParams(_Validated):
     # built by the lidar as the robot goes). m, replan when the robot strays this far (chosen)
     replan_deviation: float = num(0.5, gt=0.0)
     stall_time: float = num(3.0, gt=0.0)  # s, replan when it has not moved 0.1 m (chosen)
+    # m of path ahead within which coming nearer the map than half clearance_margin replans
+    # ("blocked"); farther on only a path into a mapped obstacle (clearance below the robot
+    # radius) does (None: the whole path ahead; off until measured, see docs/planner.md): the
+    # far map grows a cell at a time, and the planner replanned at every scan for each cell
+    blocked_lookahead: float | None = num(None, gt=0.0)
     # m, extra clearance the path keeps from cells a standing person marked (addition, 0 in the
     # paper profile: people who stand may walk off, and a path brushing one was walked into;
     # dropped where no path keeps it)
     standing_berth: float = num(1.0, ge=0.0, le=5.0)
+    # where standing people take the goal, the path leads to the safe point nearest it within
+    # the goal tolerance, or, where none is, to the nearest that keeps the berth, to wait
+    # until the goal clears (False: the plan fails, goal_in_obstacle; off until measured, see
+    # docs/planner.md): with a walker standing by the goal the robot drifted off and waited
+    standing_goal: bool = False
+    # m, how much farther than dis_th such a pose near the goal keeps from the people's cells
+    # (chosen: the GVO's person_margin, 0.25 m, and a standing track's spread; the GVO held
+    # the robot 0.31-0.33 m from a walker standing by the goal)
+    goal_person_gap: float = num(0.35, ge=0.0)
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)

@@ -38,7 +38,12 @@ __all__ = [
 
 #: The paper profile's values, by section and field.
 PAPER: dict[str, dict[str, Any]] = {
-    "planner": {**PlannerParams.PAPER_SWITCHES, "standing_berth": 0.0},
+    "planner": {
+        **PlannerParams.PAPER_SWITCHES,
+        "standing_berth": 0.0,
+        "blocked_lookahead": None,
+        "standing_goal": False,
+    },
     "gvo": {
         "acceleration_window": None,
         "static_map": False,

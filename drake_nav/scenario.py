@@ -52,6 +52,7 @@ __all__ = [
     "RobotSpec",
     "Scenario",
     "ScenarioError",
+    "StaticFootprints",
     "WorldSpec",
     "load_scenario",
     "scenario_from_string",
@@ -344,35 +345,63 @@ def _obstacle_distance(scenario: Scenario, x: float, y: float) -> list[tuple[str
     return out
 
 
+class StaticFootprints:
+    """The scenario's static obstacles as arrays, for :func:`static_distance` many times over
+    (the EpisodeMonitor's every step): built once, the boxes (and the fault boxes with the
+    time they appear) and cylinders as their 2D footprints."""
+
+    def __init__(self, scenario: Scenario):
+        w = scenario.world
+        self.bounds = tuple(w.bounds) if w.walls else None
+        boxes = [(b, -math.inf) for b in w.boxes]
+        boxes += [(b, float(b.time)) for b in scenario.faults.appearing_boxes]
+        self.box_centre = np.array([b.center for b, _ in boxes], float).reshape(-1, 2)
+        self.box_cos = np.array([math.cos(b.yaw) for b, _ in boxes])
+        self.box_sin = np.array([math.sin(b.yaw) for b, _ in boxes])
+        self.box_half = np.array([b.size[:2] for b, _ in boxes], float).reshape(-1, 2) / 2
+        self.box_time = np.array([t for _, t in boxes])
+        self.cyl_centre = np.array([c.center for c in w.cylinders], float).reshape(-1, 2)
+        self.cyl_radius = np.array([c.radius for c in w.cylinders], float)
+
+    def distance(self, points: np.ndarray, t: float | None = None) -> np.ndarray:
+        """:func:`static_distance` of the scenario these footprints were built from."""
+        p = np.atleast_2d(np.asarray(points, float))
+        best = np.full(len(p), np.inf)
+        if self.bounds is not None:
+            x0, y0, x1, y1 = self.bounds
+            best = np.minimum(
+                best,
+                np.min(
+                    np.column_stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 1] - y0, y1 - p[:, 1]]), 1
+                ),
+            )
+        # Boxes present at t (without t, the fixed ones only), all at once: (N, B).
+        present = self.box_time == -math.inf if t is None else self.box_time <= t
+        if present.any():
+            centre, half = self.box_centre[present], self.box_half[present]
+            c, s_ = self.box_cos[present], self.box_sin[present]
+            dx = p[:, None, 0] - centre[:, 0]
+            dy = p[:, None, 1] - centre[:, 1]
+            lx, ly = c * dx + s_ * dy, -s_ * dx + c * dy
+            qx, qy = np.abs(lx) - half[:, 0], np.abs(ly) - half[:, 1]
+            outside = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0))
+            inside = np.minimum(np.maximum(qx, qy), 0)
+            best = np.minimum(best, np.min(outside + inside, axis=1))
+        if len(self.cyl_radius):
+            d = np.linalg.norm(p[:, None, :] - self.cyl_centre, axis=2) - self.cyl_radius
+            best = np.minimum(best, np.min(d, axis=1))
+        return best
+
+
 def static_distance(scenario: Scenario, points: np.ndarray, t: float | None = None) -> np.ndarray:
     """(N,) signed distance (m) from world points (N, 2) to the nearest static obstacle.
 
     Negative inside an obstacle (or, with walls, outside the bounds). Boxes and cylinders are
     treated as their 2D footprints. With a time ``t``, the fault boxes that have appeared by
-    then count too. Evaluation only: navigation never reads the scenario's geometry.
+    then count too. Evaluation only: navigation never reads the scenario's geometry. (Many
+    calls on one scenario: :class:`StaticFootprints`.)
     """
-    p = np.atleast_2d(np.asarray(points, float))
-    best = np.full(len(p), np.inf)
-    w = scenario.world
-    if w.walls:
-        x0, y0, x1, y1 = w.bounds
-        best = np.minimum(
-            best,
-            np.min(np.column_stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 1] - y0, y1 - p[:, 1]]), 1),
-        )
-    boxes = list(w.boxes)
-    if t is not None:
-        boxes += [b for b in scenario.faults.appearing_boxes if b.time <= t]
-    for b in boxes:
-        c, s_ = math.cos(b.yaw), math.sin(b.yaw)
-        d = p - np.array(b.center)
-        lx, ly = c * d[:, 0] + s_ * d[:, 1], -s_ * d[:, 0] + c * d[:, 1]
-        qx, qy = np.abs(lx) - b.size[0] / 2, np.abs(ly) - b.size[1] / 2
-        outside = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0))
-        best = np.minimum(best, outside + np.minimum(np.maximum(qx, qy), 0))
-    for cyl in w.cylinders:
-        best = np.minimum(best, np.linalg.norm(p - np.array(cyl.center), axis=1) - cyl.radius)
-    return best
+    return StaticFootprints(scenario).distance(points, t)
 
 
 def _semantic_checks(s: Scenario):

@@ -5,10 +5,50 @@ import pytest
 from planning_cases import CLUTTER
 
 from drake_nav import scenario_from_string
-from drake_nav.algorithms.clearance import ClearanceMap, rasterize, sample_distance
+from drake_nav.algorithms.clearance import (
+    ClearanceMap,
+    occupancy_clearance,
+    rasterize,
+    sample_distance,
+)
 from drake_nav.scenario import static_distance
 
 # --- the standing berth ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_a_few_points_clearance_equals_the_distance_transform_map(seed):
+    """occupancy_clearance (a k-d tree over the occupied cells) gives scipy's distance
+    transform map's values, bit for bit, with and without the berth, on and off the grid."""
+    rng = np.random.default_rng(seed)
+    h, w = (int(n) for n in rng.integers(1, 50, 2))
+    occ = rng.random((h, w)) < rng.uniform(0.0, 0.2)
+    movable = rng.random((h, w)) < rng.uniform(0.0, 0.1)
+    res, origin = float(rng.choice([0.05, 0.1])), rng.normal(size=2)
+    p = origin + rng.uniform(-0.3, 1.3, (60, 2)) * [w * res, h * res]
+    cmap = ClearanceMap.from_occupancy(occ, origin, res)
+    np.testing.assert_array_equal(occupancy_clearance(occ, origin, res, p), cmap.clearance(p))
+    berth = cmap.with_berth(movable, 0.4).clearance(p)
+    np.testing.assert_array_equal(
+        occupancy_clearance(occ, origin, res, p, movable=movable, berth=0.4), berth
+    )
+    # Capped: the same below the cap, the cap above it.
+    for upto in (0.1, 0.25, 1.0):
+        np.testing.assert_array_equal(
+            occupancy_clearance(occ, origin, res, p, upto=upto),
+            np.minimum(cmap.clearance(p), upto),
+        )
+        np.testing.assert_array_equal(
+            occupancy_clearance(occ, origin, res, p, movable=movable, berth=0.4, upto=upto),
+            np.minimum(berth, upto),
+        )
+
+
+def test_a_few_points_clearance_rejects_a_berth_of_another_shape():
+    with pytest.raises(ValueError, match=r"movable: shape \(2, 2\) differs"):
+        occupancy_clearance(
+            np.zeros((3, 3), bool), [0, 0], 0.1, [[0.0, 0.0]], movable=np.ones((2, 2)), berth=1
+        )
 
 
 def test_berth_keeps_movable_cells_farther_by_exactly_the_berth():

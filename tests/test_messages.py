@@ -45,6 +45,35 @@ def test_message_copies_its_input():
     np.testing.assert_array_equal(clone.ranges, scan.ranges)
 
 
+def test_a_message_in_a_drake_context_is_shared_not_copied_and_cannot_change():
+    """Drake copies abstract state on every update; an immutable message is its own copy, so
+    nothing may write through it: every array of every message is read-only."""
+    from pydrake.common.value import AbstractValue
+
+    from drake_nav.systems.gvo import GVODiagnostics
+    from drake_nav.systems.planner import PlannerStats
+
+    messages = [
+        LidarScan(ranges=[1.0, 2.0], angles=[0.0, 0.1]),
+        ScanTruth(p_W=[[1.0, 2.0]], labels=[0]),
+        Path.failed("none"),
+        StaticMap(np.zeros(2), 0.1, np.zeros((3, 4)), owners=np.full((3, 4), -1)),
+        Tracks.empty(),
+        Clusters.empty(),
+        GVODiagnostics(actions=np.zeros((2, 2)), verdicts=[True, False], t_min=[1.0, 2.0]),
+        PlannerStats(plans=1, times_ms=(3.0,)),
+    ]
+    for m in messages:
+        value = AbstractValue.Make(m)
+        assert value.Clone().get_value() is m
+        assert copy.deepcopy(m) is m and copy.copy(m) is m
+        for name, field in vars(m).items():
+            if isinstance(field, np.ndarray):
+                with pytest.raises(ValueError, match="read-only"):
+                    field.flat[0] = 1
+                assert not field.flags.writeable, name
+
+
 def test_scan_truth_nan_exactly_where_no_return():
     ScanTruth(p_W=[[1.0, 2.0], [np.nan, np.nan]], labels=[0, -1])
     with pytest.raises(MessageError, match="finite exactly where"):

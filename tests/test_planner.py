@@ -22,7 +22,7 @@ from pydrake.systems.analysis import Simulator
 
 import drake_nav.systems.planner
 from drake_nav import load_scenario
-from drake_nav.algorithms.clearance import ClearanceMap
+from drake_nav.algorithms.clearance import ClearanceMap, occupancy_clearance
 from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_star import plan_path
 from drake_nav.cli import main
@@ -67,6 +67,77 @@ def test_planner_system_plans_and_replans_when_blocked():
     old_y = np.interp(5.0, path.x, path.y)
     assert abs(y_at_post - old_y) > 0.3 + DIS_TH - 0.05  # around the post
     assert stats.last_ms > 0
+
+
+def _post_beside(s, path, x, gap):
+    """The map of s with a post of radius 0.1 m whose centre is gap m beside the path at x."""
+
+    def post(cmap):
+        X, Y = np.meshgrid(
+            cmap.origin[0] + (np.arange(cmap.distance.shape[1]) + 0.5) * 0.05,
+            cmap.origin[1] + (np.arange(cmap.distance.shape[0]) + 0.5) * 0.05,
+        )
+        return np.hypot(X - x, Y - np.interp(x, path.x, path.y) - gap) < 0.1
+
+    m = map_of(s, post)
+    return StaticMap(m.origin, 0.05, m.log_odds, 0.5, t=0.5)
+
+
+@pytest.mark.parametrize("lookahead", [2.0, None])
+def test_a_far_cell_within_the_margin_waits_for_the_lookahead(lookahead):
+    """A post mapped 6 m ahead, its clearance to the path between the robot radius and the
+    replan limit (radius + half the margin): with the lookahead it is replanned only once the
+    robot is within the lookahead of it; without, at once."""
+    s = load_scenario("empty_room")
+    params = dc.replace(P.planner, blocked_lookahead=lookahead)
+    dut = RRTStarPlanner(params, robot_radius=0.177, kappa_max=KAPPA, period=1 / 15, seed=0)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
+    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+    dut.GetInputPort("static_map").FixValue(context, map_of(s))
+    sim = Simulator(dut, context)
+    sim.AdvanceTo(0.01)
+    path: Path = dut.GetOutputPort("path").Eval(context)
+    assert path.status == "ok"
+    limit = 0.177 + 0.5 * params.clearance_margin
+    xy = np.column_stack([path.x, path.y])
+    for gap in np.arange(0.25, 0.6, 0.01):  # the post nearest the path inside the band
+        m = _post_beside(s, path, 7.0, gap)
+        c = occupancy_clearance(m.occupied(), m.origin, m.resolution, xy)
+        if 0.177 < np.min(c) < limit:
+            break
+    else:
+        pytest.fail("no post clearance between the robot radius and the limit")
+    assert np.min(c[path.x < 4.5]) >= limit  # (only the far part of the path is near it)
+    dut.GetInputPort("static_map").FixValue(context, m)
+    sim.AdvanceTo(0.2)
+    stats = dut.GetOutputPort("planner_stats").Eval(context)
+    if lookahead is None:
+        assert stats.reasons == ("first", "blocked")
+        return
+    assert stats.reasons == ("first",)  # 6 m ahead: not yet
+    pose = np.array([5.5, np.interp(5.5, path.x, path.y), 0.0])  # 1.5 m short of the post
+    dut.GetInputPort("robot_pose").FixValue(context, pose)
+    sim.AdvanceTo(0.3)
+    assert dut.GetOutputPort("planner_stats").Eval(context).reasons == ("first", "blocked")
+
+
+def test_a_far_cell_on_the_path_replans_at_once():
+    """A post mapped on the path 6 m ahead (the path runs into it) replans at once, whatever
+    the lookahead."""
+    s = load_scenario("empty_room")
+    params = dc.replace(P.planner, blocked_lookahead=2.0)
+    dut = RRTStarPlanner(params, robot_radius=0.177, kappa_max=KAPPA, period=1 / 15, seed=0)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
+    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
+    dut.GetInputPort("static_map").FixValue(context, map_of(s))
+    sim = Simulator(dut, context)
+    sim.AdvanceTo(0.01)
+    path: Path = dut.GetOutputPort("path").Eval(context)
+    dut.GetInputPort("static_map").FixValue(context, _post_beside(s, path, 7.0, 0.0))
+    sim.AdvanceTo(0.2)
+    assert dut.GetOutputPort("planner_stats").Eval(context).reasons == ("first", "blocked")
 
 
 def test_planner_waits_for_a_map_and_ignores_a_nan_pose():

@@ -41,6 +41,7 @@ ADDITIONS_OFF = {
         "reachable_nearest": False,
         "grid_route": False,
         "standing_berth": 0.0,
+        "blocked_lookahead": None,
     },
     "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
 }
@@ -69,7 +70,11 @@ def test_default_profile_changes_nothing_and_defaults_keep_the_additions_on():
     assert tracker.maneuver and tracker.reacquire
     assert PlannerParams().as_paper() == dc.replace(
         PlannerParams(),
-        **{k: v for k, v in ADDITIONS_OFF["planner"].items() if k != "standing_berth"},
+        **{
+            k: v
+            for k, v in ADDITIONS_OFF["planner"].items()
+            if k not in ("standing_berth", "blocked_lookahead")
+        },
     )
 
 

@@ -9,13 +9,20 @@ import math
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
-from drake_nav.algorithms.grid import cell_index, grid_shape
+from drake_nav.algorithms.grid import cell_index, grid_shape, inside
 from drake_nav.algorithms.rrt_tree import (
     HALF_DIAGONAL,
 )
 
-__all__ = ["ClearanceMap", "rasterize", "reachable", "sample_distance"]
+__all__ = [
+    "ClearanceMap",
+    "occupancy_clearance",
+    "rasterize",
+    "reachable",
+    "sample_distance",
+]
 
 
 @dc.dataclass(frozen=True)
@@ -134,6 +141,63 @@ class ClearanceMap:
                 return out
         out[todo] = self._all_clear(a, b, th, 0.5 * self.resolution)
         return out
+
+
+def _cell_distance(occupied: np.ndarray, rows_cols: np.ndarray, reach: float) -> np.ndarray:
+    """(N,) the distance in cells from each cell ``[row, col]`` to the nearest occupied cell,
+    the Euclidean distance transform's value there, where it is below ``reach`` cells (inf
+    beyond: only the occupied cells within reach of the cells' bounding box are searched)."""
+    if len(rows_cols) == 0:
+        return np.zeros(0)
+    lo = np.zeros(2, np.int64)
+    window = occupied
+    if math.isfinite(reach):
+        lo = np.maximum(rows_cols.min(axis=0) - math.ceil(reach), 0)
+        hi = rows_cols.max(axis=0) + math.ceil(reach) + 1
+        window = occupied[lo[0] : hi[0], lo[1] : hi[1]]
+    cells = np.argwhere(window)
+    if len(cells) == 0:
+        return np.full(len(rows_cols), np.inf)
+    return cKDTree(cells).query(rows_cols - lo, distance_upper_bound=reach)[0]
+
+
+def occupancy_clearance(
+    occupied: np.ndarray,
+    origin,
+    resolution: float,
+    points: np.ndarray,
+    *,
+    movable: np.ndarray | None = None,
+    berth: float = 0.0,
+    upto: float = math.inf,
+) -> np.ndarray:
+    """``ClearanceMap.from_occupancy(occupied, origin, resolution)`` (``.with_berth(movable,
+    berth)`` where given) ``.clearance(points)``, the same values, for a few points; values
+    of ``upto`` (m) or more are given as ``upto``.
+
+    A k-d tree over the occupied cells near the points answers their cells instead of a
+    distance transform of the whole grid: a check of one path against the latest map costs a
+    fraction of building its clearance map.
+    """
+    occ = np.asarray(occupied, bool)
+    p = np.atleast_2d(np.asarray(points, float))
+    ij = cell_index(p, np.asarray(origin, float), resolution)
+    on = inside(ij, occ.shape)
+    rows_cols = ij[on][:, ::-1]
+    slack = 2 * HALF_DIAGONAL * resolution
+    # (reach in cells: a clearance below upto needs an occupied cell within upto + slack)
+    reach = (upto + slack) / resolution + 1.0
+    d = _cell_distance(occ, rows_cols, reach) * resolution
+    if movable is not None and berth > 0.0:
+        movable = np.asarray(movable, bool)
+        if movable.shape != occ.shape:
+            raise ValueError(f"movable: shape {movable.shape} differs from the map's {occ.shape}")
+        if movable.any():
+            dm = _cell_distance(movable, rows_cols, reach + berth / resolution) * resolution
+            d = np.minimum(d, dm - berth)
+    out = np.zeros(len(p))
+    out[on] = np.maximum(d - slack, 0.0)
+    return np.minimum(out, upto)
 
 
 def _cell_centres(bounds, resolution: float, margin: float):

@@ -126,8 +126,9 @@ def follow_step(
         v_prev, w_prev: the previous command (for the acceleration limits).
         params: FollowerParams (xi, g, v_cruise m/s, lookahead m).
         platform: PlatformParams (v_max, w_max, a_max, alpha_max).
-        goal_tolerance: m; within it of the path's end (the goal) the robot stops
-            (status goal_reached).
+        goal_tolerance: m; within it of the goal the path serves (its end, or the
+            ``goal`` it carries) the robot stops (status goal_reached); at the end of a path
+            whose goal lies farther (a place to wait) it stands.
         dt: s, the control period.
 
     A missing, failed or one-point path, or a non-finite pose, gives a zero command (the
@@ -142,7 +143,10 @@ def follow_step(
     if getattr(path, "status", "ok") != "ok" or len(path.x) < 2:
         return stop("no_path")
     x, y, th, kap, s = path.x, path.y, path.theta, path.curvature, path.s
-    end = np.array([x[-1], y[-1]])
+    # The goal the path serves: its end, or (a path to a pose near a goal a person stands
+    # on, or to a place to wait) the goal it carries.
+    goal = getattr(path, "goal", None)
+    end = np.array([x[-1], y[-1]]) if goal is None else np.asarray(goal, float)
     if np.linalg.norm(pose[:2] - end) <= goal_tolerance:
         return stop("goal_reached", float(s[-1]))
     s_c, q, _, dist = closest_point(x, y, s, np.asarray(pose[:2], float))

@@ -9,14 +9,14 @@ from pydrake.systems.framework import Context, LeafSystem, State
 from drake_nav import schedule
 from drake_nav.algorithms.gvo import gvo_decide
 from drake_nav.algorithms.gvo_actions import derived_thresholds
-from drake_nav.messages import StaticMap, Tracks
+from drake_nav.messages import Immutable, StaticMap, Tracks
 from drake_nav.params import GVOParams, PlatformParams
 
 __all__ = ["GVODiagnostics", "GVOSelector"]
 
 
 @dc.dataclass(frozen=True)
-class GVODiagnostics:
+class GVODiagnostics(Immutable):
     """What the last decision saw and chose (for logs and for drawing the fan of arcs).
 
     Attributes:
@@ -37,6 +37,12 @@ class GVODiagnostics:
     verdicts: np.ndarray = dc.field(default_factory=lambda: np.zeros(0, bool))
     t_min: np.ndarray = dc.field(default_factory=lambda: np.zeros(0))
     t: float = -1.0
+
+    def __post_init__(self) -> None:
+        for name in ("actions", "verdicts", "t_min"):
+            arr = np.array(getattr(self, name))
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
 
 
 class GVOSelector(LeafSystem):

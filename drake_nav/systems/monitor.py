@@ -5,7 +5,7 @@ from pydrake.systems.framework import Context, DiscreteValues, EventStatus, Leaf
 
 from drake_nav import schedule
 from drake_nav.metrics import EPISODE_OUTCOMES
-from drake_nav.scenario import Scenario, static_distance
+from drake_nav.scenario import Scenario, StaticFootprints
 
 __all__ = ["OUTCOMES", "EpisodeMonitor"]
 
@@ -67,6 +67,7 @@ class EpisodeMonitor(LeafSystem):
     def __init__(self, scenario: Scenario, period: float):
         super().__init__()
         self._scenario = scenario
+        self._footprints = StaticFootprints(scenario)
         self._period = period
         self._radius = scenario.params.platform.robot_radius
         self._ped_radii = np.array([p.radius for p in scenario.pedestrians], float)
@@ -88,7 +89,7 @@ class EpisodeMonitor(LeafSystem):
         robot = self.GetInputPort("robot_state").Eval(context)
         peds = np.asarray(self.GetInputPort("pedestrian_states").Eval(context)).reshape(-1, 4)
         p = robot[:2]
-        static = float(static_distance(self._scenario, p[None], t)[0]) - self._radius
+        static = float(self._footprints.distance(p[None], t)[0]) - self._radius
         x[_MIN_STATIC] = min(x[_MIN_STATIC], static)
         gap = np.inf
         if len(peds):

@@ -1,6 +1,7 @@
 """RRTStarPlanner: the paper's path generator as a Drake system."""
 
 import dataclasses as dc
+import functools
 import time
 from collections.abc import Callable
 
@@ -9,11 +10,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
 
 from drake_nav import schedule
-from drake_nav.algorithms.clearance import ClearanceMap
+from drake_nav.algorithms.clearance import ClearanceMap, occupancy_clearance
+from drake_nav.algorithms.goal_pose import nearest_safe_point
 from drake_nav.algorithms.gvo_people import ATTACHED_GAP
 from drake_nav.algorithms.rrt_problem import length_bound
 from drake_nav.algorithms.rrt_star import plan_path
-from drake_nav.messages import Path, StaticMap
+from drake_nav.messages import Immutable, Path, StaticMap
 from drake_nav.params import PlannerParams
 from drake_nav.seeding import rng_for
 
@@ -25,7 +27,7 @@ STALL_DISTANCE = 0.1
 
 
 @dc.dataclass(frozen=True)
-class PlannerStats:
+class PlannerStats(Immutable):
     """Bookkeeping of the planner (its compute time is reported apart from the control cycle).
 
     Attributes:
@@ -33,7 +35,7 @@ class PlannerStats:
         last_ms: wall time of the last plan (ms); reporting only, never used for decisions.
         times_ms: wall time of every plan (ms).
         reasons: why each plan was made ("first", "goal", "blocked", "berth", "strayed",
-            "stalled", "retry").
+            "stalled", "retry", "goal_clear": the goal a standing person took is free again).
         goal: the goal the current path leads to.
         berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
             people marked (False: no path did, and it was planned without the berth).
@@ -42,6 +44,7 @@ class PlannerStats:
         sources: per plan, where its path came from (messages.PATH_SOURCES; "" for a plan
             that failed).
         lengths: per plan, its path's length (m; 0 for a plan that failed).
+        targets: per plan, where its path leads (messages.PATH_TARGETS).
     """
 
     plans: int = 0
@@ -53,15 +56,25 @@ class PlannerStats:
     turns: tuple = ()
     sources: tuple = ()
     lengths: tuple = ()
+    targets: tuple = ()
 
 
-def path_from_plan(result, t: float) -> Path:
-    """The Path message of a PlanResult."""
+def path_from_plan(result, t: float, target: str = "goal", goal=None) -> Path:
+    """The Path message of a PlanResult (``target`` and ``goal``: see :class:`Path`)."""
     if result.status != "ok":
         return Path.failed(result.status, result.reason, t)
     s = result.smooth
     return Path(
-        s["x"], s["y"], s["theta"], s["curvature"], s["s"], status="ok", t=t, source=result.source
+        s["x"],
+        s["y"],
+        s["theta"],
+        s["curvature"],
+        s["s"],
+        status="ok",
+        t=t,
+        source=result.source,
+        target=target,
+        goal=None if target == "goal" else goal,
     )
 
 
@@ -83,9 +96,11 @@ class RRTStarPlanner(LeafSystem):
 
     Periodic at the scan rate (offset ``schedule.PLANNER`` after the scan). It plans once the first
     static map exists, and replans when the goal changes, when newly mapped static cells come
-    within the robot radius + half the clearance margin of the path ahead, when the robot
-    strays more than ``replan_deviation`` from the path, or (after a failure) when the map has
-    changed. Each plan draws from ``rng_for(seed, "planner", plan number)``.
+    within the robot radius + half the clearance margin of the path ahead (with
+    ``blocked_lookahead`` set, within that many metres of it, and farther on only cells within
+    the robot radius: the far map still grows scan by scan), when the robot strays more than
+    ``replan_deviation`` from the path, or (after a failure) when the map has changed. Each
+    plan draws from ``rng_for(seed, "planner", plan number)``.
 
     Beyond the paper: cells that a person standing free marked (the map's ``owners``, less
     those within ATTACHED_GAP of a fixed cell) are kept ``standing_berth`` farther away than
@@ -136,6 +151,8 @@ class RRTStarPlanner(LeafSystem):
         period: s, the update period.
         seed: episode seed (>= 0), plus params.seed.
         offset: s.
+        goal_tolerance: m, the scenario's goal tolerance (a pose within it serves a goal a
+            standing person takes).
     """
 
     def __init__(
@@ -147,9 +164,13 @@ class RRTStarPlanner(LeafSystem):
         period: float,
         seed: int = 0,
         offset: float = schedule.PLANNER,
+        goal_tolerance: float = 0.25,
     ):
         super().__init__()
+        if not (np.isfinite(goal_tolerance) and goal_tolerance > 0):
+            raise ValueError(f"goal_tolerance = {goal_tolerance!r}: must be a number > 0")
         self._params = params
+        self._tolerance = float(goal_tolerance)
         self._radius = robot_radius
         self._kappa = kappa_max
         self._seed = int(seed) + int(params.seed)
@@ -175,8 +196,8 @@ class RRTStarPlanner(LeafSystem):
         self,
         path: Path,
         stats: PlannerStats,
-        cmap: ClearanceMap,
-        berth_map: Callable[[], ClearanceMap],
+        clearance_ahead: Callable[[np.ndarray, bool], np.ndarray | None],
+        goal_clear: Callable[[], bool],
         pose,
         goal,
         map_t,
@@ -189,21 +210,35 @@ class RRTStarPlanner(LeafSystem):
             return "goal"
         if path.status != "ok":
             return "retry" if map_t > planned_map_t + 0.5 else None
+        if path.target != "goal" and goal_clear():
+            return "goal_clear"
         if _distance_to_path(path, pose[:2]) > self._params.replan_deviation:
             return "strayed"
-        if still_for > self._params.stall_time:
+        waiting = path.target == "wait" and (
+            np.hypot(pose[0] - path.x[-1], pose[1] - path.y[-1]) <= self._tolerance
+        )
+        if still_for > self._params.stall_time and not waiting:
             return "stalled"
         xy = np.column_stack([path.x, path.y])
         d = np.linalg.norm(xy - pose[:2], axis=1)
-        ahead = xy[int(np.argmin(d)) :]
+        i = int(np.argmin(d))
+        ahead = xy[i:]
+        if not len(ahead):
+            return None
         limit = self._radius + 0.5 * self._params.clearance_margin
-        if len(ahead) and np.min(cmap.clearance(ahead)) < limit:
-            return "blocked"
+        clear = clearance_ahead(ahead, False)
+        lookahead = self._params.blocked_lookahead
+        if lookahead is None:
+            if np.min(clear) < limit:
+                return "blocked"
+        else:
+            near = path.s[i:] - path.s[i] <= lookahead
+            if np.min(clear[near]) < limit or np.min(clear) < self._radius:
+                return "blocked"
         kept = stats.berths[-1] if stats.berths else True
-        if kept and len(ahead):
-            grid = berth_map()  # (only here: a distance transform)
-            if grid is not cmap and np.min(grid.clearance(ahead)) < limit:
-                return "berth"
+        berth = clearance_ahead(ahead, True) if kept else None
+        if berth is not None and np.min(berth) < limit:
+            return "berth"
         return None
 
     def _update(self, context: Context, state: State) -> None:
@@ -217,16 +252,40 @@ class RRTStarPlanner(LeafSystem):
         planned_map_t = context.get_abstract_state(int(self._map_t)).get_value()
         t = context.get_time()
         moved_t = self._note_motion(context, state, pose, t)
-        cmap = ClearanceMap.from_occupancy(
-            static_map.occupied(), static_map.origin, static_map.resolution
-        )
+        occupied = static_map.occupied()
+        origin, resolution = static_map.origin, static_map.resolution
         berth = self._params.standing_berth
-        people = self._standing_people(static_map)
+        people = functools.cache(lambda: self._standing_people(static_map))
+        owned = functools.cache(
+            lambda: (
+                occupied & (static_map.owners >= 0)
+                if static_map.owners is not None
+                else np.zeros(occupied.shape, bool)
+            )
+        )
+
+        def clearance_ahead(ahead: np.ndarray, with_berth: bool) -> np.ndarray | None:
+            # The path ahead against the latest map, without its distance transform (built
+            # only for a replan); with the berth, None where it adds nothing to the map.
+            # (only clearances below the replan limit matter)
+            upto = self._radius + 0.5 * self._params.clearance_margin
+            if not with_berth:
+                return occupancy_clearance(occupied, origin, resolution, ahead, upto=upto)
+            if berth <= 0.0 or not people().any():
+                return None
+            return occupancy_clearance(
+                occupied, origin, resolution, ahead, movable=people(), berth=berth, upto=upto
+            )
+
+        def goal_clear() -> bool:
+            # No standing person takes the goal any more (a path near it, or to wait, replans).
+            return not self._taken(occupied, owned(), origin, resolution, goal)
+
         reason = self._why(
             path,
             stats,
-            cmap,
-            lambda: cmap.with_berth(people, berth) if berth > 0.0 else cmap,
+            clearance_ahead,
+            goal_clear,
             pose,
             goal,
             static_map.t,
@@ -241,9 +300,11 @@ class RRTStarPlanner(LeafSystem):
             (t, float(pose[0]), float(pose[1]))
         )
         start = time.perf_counter()
-        result, kept, turned = self._replan(pose, goal, cmap, people, reason, stats.plans)
+        cmap = ClearanceMap.from_occupancy(occupied, origin, resolution)
+        target, aim = self._aim(pose, goal, cmap, occupied, owned())
+        result, kept, turned = self._replan(pose, aim, cmap, people(), reason, stats.plans)
         ms = (time.perf_counter() - start) * 1e3
-        new_path = path_from_plan(result, context.get_time())
+        new_path = path_from_plan(result, context.get_time(), target, goal)
         state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
         state.get_mutable_abstract_state(int(self._stats)).set_value(
             PlannerStats(
@@ -256,6 +317,7 @@ class RRTStarPlanner(LeafSystem):
                 (*stats.turns, turned and result.status == "ok"),
                 (*stats.sources, new_path.source),
                 (*stats.lengths, new_path.length),
+                (*stats.targets, new_path.target),
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
@@ -279,6 +341,41 @@ class RRTStarPlanner(LeafSystem):
         # People who stand free only: a track on a block's end or against a wall is most
         # often a piece of that structure, which will not walk off.
         return static_map.free_person_occupied(ATTACHED_GAP)
+
+    def _taken(self, occupied: np.ndarray, owned: np.ndarray, origin, resolution, goal) -> bool:
+        """Whether standing people take the goal (``standing_goal``): it lies within dis_th +
+        ``goal_person_gap`` of the map's cells (nearer than the GVO lets the robot come), and
+        of cells a standing person's returns marked (``owned``: the map's ``owners``; a goal
+        only fixed cells block is no person's, and the plan fails as before)."""
+        if not self._params.standing_goal or not owned.any():
+            return False
+        g = np.asarray(goal, float)[None]
+        reach = self._radius + self._params.clearance_margin + self._params.goal_person_gap
+        if occupancy_clearance(occupied, origin, resolution, g, upto=reach)[0] >= reach:
+            return False
+        return bool(occupancy_clearance(owned, origin, resolution, g, upto=reach)[0] < reach)
+
+    def _aim(self, pose, goal, cmap: ClearanceMap, occupied: np.ndarray, owned: np.ndarray):
+        """(target, point): where the plan leads (messages.PATH_TARGETS). The goal, unless
+        standing people take it (:meth:`_taken`): then the safe point nearest it within the
+        goal tolerance (less a cell, so the robot stops inside it) that keeps
+        ``goal_person_gap`` more from their cells, else the nearest keeping the standing berth
+        from them, to wait there until the goal clears."""
+        goal = np.asarray(goal, float)
+        if not self._taken(occupied, owned, cmap.origin, cmap.resolution, goal):
+            return "goal", goal
+        dis_th = self._radius + self._params.clearance_margin
+        gap = self._params.goal_person_gap
+        near_map = cmap.with_berth(owned, gap) if gap > 0.0 else cmap
+        within = self._tolerance - cmap.resolution
+        near = nearest_safe_point(near_map, pose, goal, dis_th, within=within)
+        if near is not None:
+            return "near_goal", near
+        berth = max(self._params.standing_berth, gap)
+        wait = nearest_safe_point(cmap.with_berth(owned, berth), pose, goal, dis_th)
+        if wait is not None:
+            return "wait", wait
+        return "goal", goal
 
     def _replan(self, pose, goal, cmap: ClearanceMap, people, reason: str, plans: int):
         """One replan: the berth-keeping search where it can pay (within ``berth_detour`` of
