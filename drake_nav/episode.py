@@ -130,6 +130,11 @@ class EpisodeResult:
     stalled_time: float = 0.0
     mean_abs_jerk: float = 0.0
     at_fault: str | None = None
+    #: m, the length of the planner's first path (gvo_rrt; None without one), and the path
+    #: driven over it: how far the dodges took the robot round (a loop shows as a ratio well
+    #: above 1).
+    first_plan_length: float | None = None
+    path_over_first_plan: float | None = None
     #: The lidar's scans, when asked for (``run_episode(scans=True)``): (t s, ranges (N,) m,
     #: true labels (N,): -1 no return, 0 static, k + 1 person k) per scan, and the beams'
     #: angles (N,) rad in the sensor frame (``scans.npz``).
@@ -150,11 +155,23 @@ class EpisodeResult:
         if self.time_to_goal is not None:
             parts.append(f"in {self.time_to_goal:.2f} s")
         parts.append(f"path {self.path_length:.2f} m")
+        if self.path_over_first_plan is not None:
+            parts.append(f"{self.path_over_first_plan:.2f}x the first plan")
         if self.min_pedestrian_distance is not None:
             parts.append(f"min person distance {self.min_pedestrian_distance:.2f} m")
         parts.append(f"control p99 {self.compute_ms['p99']:.1f} ms")
         parts.append(f"{self.sim_time_s / max(self.wall_time_s, 1e-9):.1f}x real time")
         return ", ".join(parts)
+
+
+def _first_plan(paths: list, path_length: float) -> dict:
+    """first_plan_length and path_over_first_plan of an episode's planned paths."""
+    if not paths:
+        return {"first_plan_length": None, "path_over_first_plan": None}
+    _, x, y, _ = paths[0]
+    first = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    ratio = path_length / first if first > 0 else None
+    return {"first_plan_length": first, "path_over_first_plan": ratio}
 
 
 def _stats(values_s) -> dict:
@@ -424,6 +441,7 @@ def run_episode(
         trajectory_columns=columns,
         track_rows=recorder.track_rows,
         paths=recorder.paths,
+        **_first_plan(recorder.paths, metrics["path_length"]),
         scenario_source=scenario.source,
         events=log.events,
         profile=profile,

@@ -143,6 +143,22 @@ def test_every_plan_of_an_episode_says_where_its_path_came_from():
         chord = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
         stated = float(line.split(": ")[1].split(" m ")[0])
         assert abs(chord - stated) <= 0.01 * stated + 0.005
+    # The path driven over the first plan's length: the monitor's ground truth over the first
+    # path's polyline.
+    _, x, y, _ = r.paths[0]
+    first = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    assert r.first_plan_length == pytest.approx(first)
+    assert r.path_over_first_plan == pytest.approx(r.path_length / first)
+    assert r.to_dict()["path_over_first_plan"] == r.path_over_first_plan
+    assert "x the first plan" in r.summary_line()
+
+
+def test_an_episode_without_a_planner_has_no_first_plan():
+    s = scenario_from_string(
+        "time_limit: 3\nworld: {bounds: [0, 0, 6, 4]}\nrobot: {start: [1, 2, 0], goal: [5, 2]}\n"
+    )
+    r = run_episode(s, "gvo", seed=0)
+    assert r.first_plan_length is None and r.path_over_first_plan is None
 
 
 @pytest.mark.slow
