@@ -63,6 +63,10 @@ SUITES: dict[str, tuple[str, ...]] = {
     "crowdnav": ("circle_crossing", "circle_crossing_invisible", "square_crossing"),
     # The scenarios of Francis et al. 2023 (social-force people who see the robot).
     "social": tuple(n for n in builtin_scenario_names() if n.startswith("social_")),
+    # A walker who stands on or by the goal (for a while, or for good).
+    "goal": tuple(n for n in builtin_scenario_names() if n.startswith("goal_")),
+    # A slower walker ahead, in corridors wide enough to pass them, and one too narrow.
+    "overtake": tuple(n for n in builtin_scenario_names() if n.startswith("overtake_")),
 }
 
 

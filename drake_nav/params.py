@@ -290,9 +290,9 @@ class PlannerParams(_Validated):
     # docs/planner.md): with a walker standing by the goal the robot drifted off and waited
     standing_goal: bool = False
     # m, how much farther than dis_th such a pose near the goal keeps from the people's cells
-    # (chosen: the GVO's person_margin, 0.25 m, and a standing track's spread; the GVO held
-    # the robot 0.31-0.33 m from a walker standing by the goal)
-    goal_person_gap: float = num(0.35, ge=0.0)
+    # (chosen: a body gap of 0.30 m; the GVO, person_margin 0.25 m, held the robot 0.31-0.33
+    # m from a walker standing by the goal)
+    goal_person_gap: float = num(0.2, ge=0.0)
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)
