@@ -63,6 +63,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "no_person_escape": ("default", ("gvo.person_escape=false",)),
     "with_blocked_lookahead": ("default", ("planner.blocked_lookahead=2.0",)),
     "with_standing_goal": ("default", ("planner.standing_goal=true",)),
+    "with_vacated_evidence": ("default", ("tracker.vacated_evidence=true",)),
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),

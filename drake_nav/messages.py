@@ -169,6 +169,8 @@ class Clusters(Immutable):
         seen_free: (K,) bool, most of the cluster's returns fell on cells the map had seen
             free before the scan: evidence that a person walked there (default: all True, no
             evidence either way).
+        vacated: (V,) int, ids of the tracks whose marked cells the scan's beams crossed:
+            evidence that the person moved off them (default: none).
     """
 
     centroids: np.ndarray
@@ -180,9 +182,12 @@ class Clusters(Immutable):
     radius_vars: np.ndarray | None = None
     t: float = 0.0
     seen_free: np.ndarray | None = None
+    vacated: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         c = "Clusters"
+        vacated = np.zeros(0, np.int64) if self.vacated is None else self.vacated
+        object.__setattr__(self, "vacated", _array("vacated", c, vacated, np.int64, (-1,), True))
         arrays = {
             "centroids": _array("centroids", c, self.centroids, float, (-1, 2), True),
             "extents": _array("extents", c, self.extents, float, (-1,), True),

@@ -67,6 +67,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "reacquire": False,
         "coast_unseen": False,
         "free_space_evidence": False,
+        "vacated_evidence": False,
         "coast_occluded": False,
     },
 }

@@ -280,3 +280,20 @@ def test_the_standing_berth_replans_wide_of_a_standing_person_in_closed_loop():
     assert t < s.pedestrians[0].start_time - s.pedestrians[0].start_time_jitter  # still standing
     keep = 0.3 + s.params.platform.robot_radius + s.params.planner.clearance_margin + 1.0
     assert np.min(np.hypot(x - person[0], y - person[1])) > keep - 0.1  # the grid's slack
+
+
+@pytest.mark.slow
+def test_behind_a_walker_in_a_corridor_too_narrow_to_pass_the_robot_trails():
+    """Diagram, ``tracker.vacated_evidence``: a walker at about 0.5 m/s goes straight away
+    from the robot down a 1.4 m corridor, their near side on floor their own body hid. With the
+    evidence of the cells the beams cross, they are tracked moving, not mapped across the
+    corridor: the robot follows behind them, never alongside (ground truth), and reaches the
+    goal, which they walk past."""
+    s = load_scenario("overtake_corridor_narrow")
+    r = run_episode(s, "gvo_rrt", seed=0, overrides=["tracker.vacated_evidence=true"])
+    assert r.outcome == "success", r.events
+    traj, col = r.trajectory, r.trajectory_columns.index
+    walking = traj[:, col("ped0_x")] < s.pedestrians[0].waypoints[-1][0] - 0.05
+    behind = traj[walking, col("ped0_x")] - traj[walking, col("x")]
+    assert np.min(behind) > 0.25 + s.params.platform.robot_radius  # never alongside
+    assert r.min_pedestrian_distance > 0.0

@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 from perception_cases import room_ranges, scan_on_empty_map
 
-from drake_nav.algorithms.occupancy import MapGrid, no_return_reach, update_log_odds
+from drake_nav.algorithms.occupancy import (
+    MapGrid,
+    no_return_reach,
+    update_log_odds,
+    vacated_tracks,
+)
 from drake_nav.params import ClustererParams
 
 CP = ClustererParams()  # clear_range 10 m, map_resolution 0.05 m
@@ -166,3 +171,39 @@ def test_seen_free_is_most_returns_on_cells_seen_free():
     ]
     got = seen_free(clusters, log_odds, grid, level=1.0, share=0.6)
     assert got.tolist() == [True, False, False, False, False]
+
+
+# --- evidence of motion: cells the beams now cross ---------------------------------------------
+
+
+def _fan_update(lo, grid, sensor, ranges, angles):
+    ends = sensor + ranges[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+    hit = np.ones(len(ranges), bool)
+    return update_log_odds(
+        lo, grid, sensor, ends, hit, hit, hit=0.85, miss=0.4, clamp=3.5, clear_range=10.0
+    )
+
+
+@pytest.mark.parametrize("moved", [0.0, 0.3])
+def test_a_track_whose_marked_cells_the_beams_cross_has_vacated_them(moved):
+    """A person's back 2 m ahead marked the map (their track, id 7, owns the cells); a scan
+    with the person 0.3 m farther away crosses those cells: vacated. The same scan of a
+    surface that stayed (a wall: the beams end where they did) crosses none of them."""
+    grid = MapGrid.around([0, 0, 6, 4], 0.0, 0.05)
+    sensor = np.array([0.5, 2.0])
+    angles = np.linspace(-0.12, 0.12, 25)  # the arc of a person's back at 2 m
+    lo = np.zeros(grid.shape)
+    for _ in range(4):
+        lo = _fan_update(lo, grid, sensor, np.full(25, 2.0), angles)
+    owners = np.where(lo > 0.5, 7, -1)
+    assert np.count_nonzero(owners == 7) >= 5
+    new = _fan_update(lo, grid, sensor, np.full(25, 2.0 + moved), angles)
+    got = vacated_tracks(owners, lo, new, 0.5)
+    np.testing.assert_array_equal(got, [7] if moved else [])
+    # Cells no track owns, or a track with one crossed cell, are no evidence.
+    np.testing.assert_array_equal(vacated_tracks(np.full(grid.shape, -1), lo, new, 0.5), [])
+    crossed = np.flatnonzero((owners == 7) & (new < lo))
+    assert len(crossed) >= (2 if moved else 0)
+    one = np.full(grid.shape, -1)
+    one.ravel()[crossed[:1]] = 7
+    assert len(vacated_tracks(one, lo, new, 0.5)) == 0

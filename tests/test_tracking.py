@@ -223,6 +223,23 @@ def test_a_track_moves_only_on_floor_seen_free():
     assert _walk(True, on).evidence.tolist() == [45]
 
 
+@pytest.mark.parametrize("switch", [True, False])
+def test_a_track_whose_cells_the_beams_cross_moves_with_the_vacated_evidence(switch):
+    """A target walking away at 1 m/s over never-seen cells (its own body hid the floor), whose
+    earlier cells the beams cross each scan (the clusterer's ``vacated``): moving with
+    ``vacated_evidence``, not without; a scan that names another track counts for nothing."""
+    params = TrackerParams(free_space_evidence=True, motion_evidence=2, vacated_evidence=switch)
+    state = TrackState.empty(0.0)
+    for k in range(45):
+        z = np.array([[1.0 + k * DT, 2.0]])
+        vacated = state.ids.copy() if k % 2 else np.array([99])
+        state = tracker_step(
+            state, k * DT, z, R[None], params, seen_free=np.array([False]), vacated=vacated
+        )
+    assert state.moving.tolist() == [switch]
+    assert state.evidence.tolist() == ([22] if switch else [0])
+
+
 def test_occluded_means_every_beam_across_the_person_returned_short():
     from drake_nav.algorithms.tracking import occluded
 

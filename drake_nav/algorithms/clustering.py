@@ -34,6 +34,7 @@ from drake_nav.algorithms.occupancy import (
     clear_footprints,
     explained_by_map,
     seen_free,
+    vacated_tracks,
 )
 
 __all__ = [
@@ -188,6 +189,8 @@ class ScanClassification:
         log_odds: the updated occupancy grid.
         clustered: number of points DBSCAN saw (the work it did).
         owners: per cell, the id of the track whose returns marked it (-1: none), or None.
+        vacated: (V,) int, the tracks whose marked cells this scan's beams crossed
+            (:func:`~drake_nav.algorithms.occupancy.vacated_tracks`; empty without owners).
     """
 
     beam_class: np.ndarray
@@ -204,6 +207,7 @@ class ScanClassification:
     clustered: int
     owners: np.ndarray | None = None
     seen_free: np.ndarray | None = None
+    vacated: np.ndarray = dc.field(default_factory=lambda: np.zeros(0, np.int64))
 
 
 def extends_mapped_surface(
@@ -354,7 +358,9 @@ def process_scan(
     marks[idx] = is_static & ~point_unmarked
     new_log_odds, ends = _update_map(ranges, angles, pose, sensor, marks, log_odds, grid, params)
     new_owners = None
+    vacated = np.zeros(0, np.int64)
     if cell_owners is not None:
+        vacated = vacated_tracks(cell_owners, log_odds, new_log_odds, params.log_odds_occupied)
         new_owners = _update_owners(
             cell_owners,
             new_log_odds,
@@ -395,6 +401,7 @@ def process_scan(
         clustered=len(sub),
         owners=new_owners,
         seen_free=free,
+        vacated=vacated,
     )
 
 

@@ -22,6 +22,7 @@ __all__ = [
     "free_person_cells",
     "seen_free",
     "update_log_odds",
+    "vacated_tracks",
 ]
 
 
@@ -274,6 +275,27 @@ def no_return_reach(ranges: np.ndarray, params) -> np.ndarray:
         params.clear_range,
     )
     return np.where(np.isposinf(r), reach, 0.0)
+
+
+#: Cells of one track's a scan's beams must pass through for it to count as vacated.
+VACATED_CELLS = 2
+
+
+def vacated_tracks(
+    cell_owners: np.ndarray, old_log_odds: np.ndarray, new_log_odds: np.ndarray, threshold: float
+) -> np.ndarray:
+    """(V,) int: the ids of the tracks at least VACATED_CELLS of whose occupied cells this
+    scan's beams passed through (their log-odds fell).
+
+    The evidence of motion of a person walking straight away from the sensor, whose returns
+    never fall on floor seen free (their near side steps where their own body hid the floor):
+    the cells their returns marked a moment before are crossed by the beams now. Beams stop at
+    a static surface, so the cells a wall or a block's corner marked are not crossed, however
+    the cluster on them slides as the robot moves.
+    """
+    crossed = (cell_owners >= 0) & (old_log_odds > threshold) & (new_log_odds < old_log_odds)
+    ids, counts = np.unique(cell_owners[crossed], return_counts=True)
+    return ids[counts >= VACATED_CELLS].astype(np.int64)
 
 
 def _update_owners(

@@ -376,6 +376,7 @@ def tracker_step(
     sensor: tuple | None = None,
     seen_free: np.ndarray | None = None,
     scan: tuple | None = None,
+    vacated: np.ndarray | None = None,
 ) -> TrackState:
     """One scan: predict to ``t``, associate and update, coast, spawn, prune, flag moving.
 
@@ -391,6 +392,8 @@ def tracker_step(
             for ``params.coast_unseen`` (None: every unassociated track is a miss).
         seen_free: (C,) bool, each measurement's returns fell on floor the map had seen free
             (the evidence of motion of ``params.free_space_evidence``; None: all True).
+        vacated: ids of the tracks whose marked cells this scan's beams crossed (with
+            ``params.vacated_evidence``, each one measurement of evidence of motion more).
         scan: (angles (N,) rad, ranges (N,) m) of this scan in the sensor frame, with
             ``sensor``, for ``params.coast_occluded`` (None: no occlusion reasoning).
     """
@@ -431,6 +434,9 @@ def tracker_step(
         )
         evidence = state.evidence.copy()
         evidence[rows] += seen_free[cols]
+        if params.vacated_evidence and vacated is not None and len(vacated):
+            # (a track seen this scan whose earlier cells the beams now cross)
+            evidence[rows] += np.isin(state.ids[rows], vacated) & ~seen_free[cols]
         state = dc.replace(state, radius=r_mean, radius_var=r_var, evidence=evidence)
     misses = state.misses.copy()
     unseen = np.zeros(len(state), bool)

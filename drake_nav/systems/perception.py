@@ -210,6 +210,7 @@ class LidarClusterer(LeafSystem):
                 result.radius_vars,
                 t=scan.t,
                 seen_free=result.seen_free,
+                vacated=result.vacated,
             )
         )
         state.get_mutable_abstract_state(int(self._classes)).set_value(result.beam_class)
@@ -303,6 +304,7 @@ class KalmanTracker(LeafSystem):
             sensor,
             clusters.seen_free,
             scan,
+            clusters.vacated,
         )
         state.get_mutable_abstract_state(int(self._state)).set_value(new)
         state.get_mutable_abstract_state(int(self._tracks)).set_value(
