@@ -64,6 +64,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_blocked_lookahead": ("default", ("planner.blocked_lookahead=2.0",)),
     "with_standing_goal": ("default", ("planner.standing_goal=true",)),
     "with_vacated_evidence": ("default", ("tracker.vacated_evidence=true",)),
+    "with_overtake": ("default", ("planner.overtake_lookahead=4.0",)),
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),

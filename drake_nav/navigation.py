@@ -123,7 +123,7 @@ def build_navigation_diagram(
     else:
         if method == "gvo_rrt":
             planner, follower = _add_planner_and_follower(
-                b, scenario, period, seed, odometry, clusterer, goal
+                b, scenario, period, seed, odometry, clusterer, tracker, goal
             )
             reference_port = follower.GetOutputPort("reference_action")
         else:
@@ -200,7 +200,7 @@ def _add_dwa(b, scenario, period, odometry, clusterer, tracker, goal):
     return dwa
 
 
-def _add_planner_and_follower(b, scenario, period, seed, odometry, clusterer, goal):
+def _add_planner_and_follower(b, scenario, period, seed, odometry, clusterer, tracker, goal):
     """The paper's scheme: RRTStarPlanner -> KlancarFollower (the GVO's reference)."""
     p = scenario.params
     kappa_max = p.platform.w_max / p.follower.v_cruise
@@ -213,9 +213,11 @@ def _add_planner_and_follower(b, scenario, period, seed, odometry, clusterer, go
             period=period,
             seed=seed,
             goal_tolerance=scenario.robot.goal_tolerance,
+            cruise_speed=p.follower.v_cruise,
         ),
     )
     b.Connect(clusterer.GetOutputPort("static_map"), planner.GetInputPort("static_map"))
+    b.Connect(tracker.GetOutputPort("tracks"), planner.GetInputPort("tracks"))
     b.Connect(odometry.GetOutputPort("robot_pose"), planner.GetInputPort("robot_pose"))
     b.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
     follower = b.AddNamedSystem(

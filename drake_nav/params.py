@@ -298,6 +298,15 @@ class PlannerParams(_Validated):
     # (chosen: a body gap of 0.30 m; the GVO, person_margin 0.25 m, held the robot 0.31-0.33
     # m from a walker standing by the goal)
     goal_person_gap: float = num(0.2, ge=0.0)
+    # m of path ahead within which a slower walker going the robot's way is planned round: the
+    # path keeps dis_th + overtake_berth from the ground they cover while the robot passes;
+    # where the passage is too narrow no such path exists and the robot trails (None: off, the
+    # GVO keeps the robot behind them): behind a walker at 0.6 m/s the robot trailed a 4 m
+    # corridor
+    overtake_lookahead: float | None = num(None, gt=0.0)
+    # m beyond dis_th from the walker's ground (chosen: the GVO's person_margin, 0.25 m, and a
+    # little)
+    overtake_berth: float = num(0.3, ge=0.0)
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)

@@ -43,6 +43,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "standing_berth": 0.0,
         "blocked_lookahead": None,
         "standing_goal": False,
+        "overtake_lookahead": None,
     },
     "gvo": {
         "acceleration_window": None,

@@ -116,9 +116,9 @@ def _planner(static_map, pose, goal, params=ON):
 
 def test_a_person_beside_the_goal_gives_the_safe_pose_nearest_it_within_the_tolerance():
     s = load_scenario("empty_room")  # start (1, 4), goal (9, 4)
-    # Beside the goal, clear of the walls; its cells a disc of 0.25 m, 0.6 m from the goal:
+    # Beside the goal, clear of the walls; its cells a disc of 0.25 m, 0.45 m from the goal:
     # the goal nearer them than dis_th + goal_person_gap, a point 0.2 m farther off not.
-    person = (9.0, 4.85)
+    person = (9.0, 4.7)
     dut, context, _ = _planner(_with_person(s, person, t=0.0), s.robot.start, s.robot.goal)
     path: Path = dut.GetOutputPort("path").Eval(context)
     assert path.status == "ok" and path.target == "near_goal", path.reason

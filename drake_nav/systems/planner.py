@@ -13,9 +13,10 @@ from drake_nav import schedule
 from drake_nav.algorithms.clearance import ClearanceMap, occupancy_clearance
 from drake_nav.algorithms.goal_pose import nearest_safe_point
 from drake_nav.algorithms.gvo_people import ATTACHED_GAP
+from drake_nav.algorithms.overtake import swept_cells, walker_to_pass
 from drake_nav.algorithms.rrt_problem import length_bound
 from drake_nav.algorithms.rrt_star import plan_path
-from drake_nav.messages import Immutable, Path, StaticMap
+from drake_nav.messages import Immutable, Path, StaticMap, Tracks
 from drake_nav.params import PlannerParams
 from drake_nav.seeding import rng_for
 
@@ -24,6 +25,12 @@ __all__ = ["PlannerStats", "RRTStarPlanner", "path_from_plan"]
 
 #: m the robot must move for the stall clock (PlannerParams.stall_time) to restart.
 STALL_DISTANCE = 0.1
+
+#: s before a pass round the same walker is planned again (overtake_lookahead).
+PASS_RETRY = 2.0
+
+#: s, the longest a pass is planned for (the walker's ground over at most this long).
+PASS_HORIZON = 15.0
 
 
 @dc.dataclass(frozen=True)
@@ -35,7 +42,8 @@ class PlannerStats(Immutable):
         last_ms: wall time of the last plan (ms); reporting only, never used for decisions.
         times_ms: wall time of every plan (ms).
         reasons: why each plan was made ("first", "goal", "blocked", "berth", "strayed",
-            "stalled", "retry", "goal_clear": the goal a standing person took is free again).
+            "stalled", "retry", "goal_clear": the goal a standing person took is free again,
+            "overtake": round a slower walker ahead).
         goal: the goal the current path leads to.
         berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
             people marked (False: no path did, and it was planned without the berth).
@@ -136,6 +144,7 @@ class RRTStarPlanner(LeafSystem):
         - static_map
         - robot_pose
         - goal
+        - tracks
         output_ports:
         - path
         - planner_stats
@@ -153,6 +162,8 @@ class RRTStarPlanner(LeafSystem):
         offset: s.
         goal_tolerance: m, the scenario's goal tolerance (a pose within it serves a goal a
             standing person takes).
+        cruise_speed: m/s, the follower's cruise speed (a walker slower than 0.8 of it along
+            the path is passed, with ``overtake_lookahead``).
     """
 
     def __init__(
@@ -165,12 +176,14 @@ class RRTStarPlanner(LeafSystem):
         seed: int = 0,
         offset: float = schedule.PLANNER,
         goal_tolerance: float = 0.25,
+        cruise_speed: float = 0.5,
     ):
         super().__init__()
         if not (np.isfinite(goal_tolerance) and goal_tolerance > 0):
             raise ValueError(f"goal_tolerance = {goal_tolerance!r}: must be a number > 0")
         self._params = params
         self._tolerance = float(goal_tolerance)
+        self._cruise = float(cruise_speed)
         self._radius = robot_radius
         self._kappa = kappa_max
         self._seed = int(seed) + int(params.seed)
@@ -178,11 +191,15 @@ class RRTStarPlanner(LeafSystem):
         self.DeclareAbstractInputPort("static_map", AbstractValue.Make(empty_map))
         self.DeclareVectorInputPort("robot_pose", 3)
         self.DeclareVectorInputPort("goal", 2)
+        # (optional: only overtake_lookahead reads the tracks)
+        self.DeclareAbstractInputPort("tracks", AbstractValue.Make(Tracks.empty()))
         self._path = self.DeclareAbstractState(AbstractValue.Make(Path.failed("none", t=-1.0)))
         self._stats = self.DeclareAbstractState(AbstractValue.Make(PlannerStats()))
         self._map_t = self.DeclareAbstractState(AbstractValue.Make(-1.0))
         # (t s, x m, y m): when and where the robot last moved STALL_DISTANCE.
         self._moved = self.DeclareAbstractState(AbstractValue.Make((0.0, np.nan, np.nan)))
+        # (track id, t s): the last walker a pass was planned round, and when.
+        self._passed = self.DeclareAbstractState(AbstractValue.Make((-1, -np.inf)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, offset, self._update)
         self.DeclareStateOutputPort("path", self._path)
         self.DeclareStateOutputPort("planner_stats", self._stats)
@@ -292,6 +309,11 @@ class RRTStarPlanner(LeafSystem):
             planned_map_t,
             t - moved_t,
         )
+        passing = None
+        if reason is None and path.status == "ok":
+            passing = self._walker_to_pass(context, path, pose, t)
+            if passing is not None:
+                reason = "overtake"
         if reason is None:
             return
         # Every plan restarts the stall clock (a robot that stays stuck replans every
@@ -301,8 +323,22 @@ class RRTStarPlanner(LeafSystem):
         )
         start = time.perf_counter()
         cmap = ClearanceMap.from_occupancy(occupied, origin, resolution)
-        target, aim = self._aim(pose, goal, cmap, occupied, owned())
-        result, kept, turned = self._replan(pose, aim, cmap, people(), reason, stats.plans)
+        if passing is not None:
+            # Round the ground the walker covers while the robot passes; no such path (too
+            # narrow a passage): the path stays, and the robot trails them.
+            track_id, swept = passing
+            state.get_mutable_abstract_state(int(self._passed)).set_value((track_id, t))
+            pass_map = ClearanceMap.from_occupancy(occupied | swept, origin, resolution)
+            pass_map = pass_map.with_berth(swept, self._params.overtake_berth)
+            result, kept, turned = self._replan(
+                pose, goal, pass_map, people(), reason, stats.plans
+            )
+            if result.status != "ok":
+                return
+            target = "goal"
+        else:
+            target, aim = self._aim(pose, goal, cmap, occupied, owned())
+            result, kept, turned = self._replan(pose, aim, cmap, people(), reason, stats.plans)
         ms = (time.perf_counter() - start) * 1e3
         new_path = path_from_plan(result, context.get_time(), target, goal)
         state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
@@ -321,6 +357,47 @@ class RRTStarPlanner(LeafSystem):
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
+
+    def _walker_to_pass(self, context: Context, path: Path, pose, t: float):
+        """(track id, swept cells) of a slower walker ahead on the path to plan round
+        (``overtake_lookahead``), or None: none, or one whose pass was tried within
+        PASS_RETRY s."""
+        lookahead = self._params.overtake_lookahead
+        port = self.GetInputPort("tracks")
+        if lookahead is None or not port.HasValue(context):
+            return None
+        tracks: Tracks = port.Eval(context)
+        use = tracks.confirmed & tracks.moving
+        if not use.any():
+            return None
+        means, radii, ids = tracks.means[use], tracks.radii[use], tracks.ids[use]
+        xy = np.column_stack([path.x, path.y])
+        k = walker_to_pass(
+            xy,
+            path.s,
+            np.asarray(pose[:2], float),
+            means,
+            radii,
+            lookahead=lookahead,
+            reach=self._radius + self._params.clearance_margin,
+            cruise=self._cruise,
+        )
+        if k is None:
+            return None
+        last_id, last_t = context.get_abstract_state(int(self._passed)).get_value()
+        if int(ids[k]) == last_id and t - last_t < PASS_RETRY:
+            return None
+        m, r = means[k], float(radii[k])
+        speed = float(np.linalg.norm(m[2:]))
+        gap = float(np.linalg.norm(m[:2] - pose[:2]))
+        # Long enough for the robot to come from behind them to clear ahead of them.
+        clear = 2.0 * (r + self._radius + self._params.clearance_margin + 0.5)
+        duration = min((gap + clear) / max(self._cruise - speed, 0.1), PASS_HORIZON)
+        static_map: StaticMap = self.GetInputPort("static_map").Eval(context)
+        swept = swept_cells(
+            static_map.shape, static_map.origin, static_map.resolution, m[:2], m[2:], r, duration
+        )
+        return int(ids[k]), swept
 
     def _note_motion(self, context: Context, state: State, pose, t: float) -> float:
         """The last time (s) the robot had moved STALL_DISTANCE from where it was then."""
