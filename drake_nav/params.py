@@ -209,7 +209,8 @@ class TrackerParams(_Validated):
     # a scan whose beams cross cells the track's returns marked counts as evidence too (False:
     # floor seen free only): a walker going straight away from the robot steps where their own
     # body hid the floor, stayed `standing`, was mapped across a narrow corridor, and the
-    # robot stood behind them for the rest of the episode (off until measured)
+    # robot stood behind them for the rest of the episode (off: measured, it lets clutter
+    # through too, docs/perception.md)
     vacated_evidence: bool = False
     # a confirmed track hidden behind something nearer (every beam across it returns short of
     # it) coasts without counting misses until its position std exceeds unseen_max_std (False:
@@ -291,7 +292,7 @@ class PlannerParams(_Validated):
     standing_berth: float = num(1.0, ge=0.0, le=5.0)
     # where standing people take the goal, the path leads to the safe point nearest it within
     # the goal tolerance, or, where none is, to the nearest that keeps the berth, to wait
-    # until the goal clears (False: the plan fails, goal_in_obstacle; off until measured, see
+    # until the goal clears (False: the plan fails, goal_in_obstacle; off: measured, no benefit,
     # docs/planner.md): with a walker standing by the goal the robot drifted off and waited
     standing_goal: bool = False
     # m, how much farther than dis_th such a pose near the goal keeps from the people's cells
@@ -301,8 +302,8 @@ class PlannerParams(_Validated):
     # m of path ahead within which a slower walker going the robot's way is planned round: the
     # path keeps dis_th + overtake_berth from the ground they cover while the robot passes;
     # where the passage is too narrow no such path exists and the robot trails (None: off, the
-    # GVO keeps the robot behind them): behind a walker at 0.6 m/s the robot trailed a 4 m
-    # corridor
+    # GVO keeps the robot behind them; measured, docs/gvo.md): behind a walker at 0.6 m/s the
+    # robot trailed a 4 m corridor
     overtake_lookahead: float | None = num(None, gt=0.0)
     # m beyond dis_th from the walker's ground (chosen: the GVO's person_margin, 0.25 m, and a
     # little)
