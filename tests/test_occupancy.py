@@ -176,34 +176,36 @@ def test_seen_free_is_most_returns_on_cells_seen_free():
 # --- evidence of motion: cells the beams now cross ---------------------------------------------
 
 
-def _fan_update(lo, grid, sensor, ranges, angles):
+def _marks(grid, sensor, ranges, angles):
+    """The cells of returns at ``ranges`` along ``angles`` from the sensor."""
     ends = sensor + ranges[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
-    hit = np.ones(len(ranges), bool)
-    return update_log_odds(
-        lo, grid, sensor, ends, hit, hit, hit=0.85, miss=0.4, clamp=3.5, clear_range=10.0
-    )
+    flat, inside = grid.flat_index(ends)
+    return ends, np.unique(flat[inside])
 
 
 @pytest.mark.parametrize("moved", [0.0, 0.3])
-def test_a_track_whose_marked_cells_the_beams_cross_has_vacated_them(moved):
-    """A person's back 2 m ahead marked the map (their track, id 7, owns the cells); a scan
-    with the person 0.3 m farther away crosses those cells: vacated. The same scan of a
-    surface that stayed (a wall: the beams end where they did) crosses none of them."""
+def test_a_track_whose_returns_lie_beyond_its_own_marks_has_vacated_them(moved):
+    """A person's back 2 m ahead marked the map (their track, id 7, owns the cells); this
+    scan's returns on their track lie 0.3 m farther, its beams cross those cells: vacated. A
+    surface that stayed (a wall: the returns where they were) is not."""
     grid = MapGrid.around([0, 0, 6, 4], 0.0, 0.05)
     sensor = np.array([0.5, 2.0])
     angles = np.linspace(-0.12, 0.12, 25)  # the arc of a person's back at 2 m
-    lo = np.zeros(grid.shape)
-    for _ in range(4):
-        lo = _fan_update(lo, grid, sensor, np.full(25, 2.0), angles)
-    owners = np.where(lo > 0.5, 7, -1)
-    assert np.count_nonzero(owners == 7) >= 5
-    new = _fan_update(lo, grid, sensor, np.full(25, 2.0 + moved), angles)
-    got = vacated_tracks(owners, lo, new, 0.5)
+    _, cells = _marks(grid, sensor, np.full(25, 2.0), angles)
+    lo, owners = np.zeros(grid.shape), np.full(grid.shape, -1)
+    lo.ravel()[cells] = 3.0
+    owners.ravel()[cells] = 7
+    ends, _ = _marks(grid, sensor, np.full(25, 2.0 + moved), angles)
+    on_track = np.full(25, 7)
+    got = vacated_tracks(owners, lo, 0.5, grid, sensor, ends, on_track)
     np.testing.assert_array_equal(got, [7] if moved else [])
-    # Cells no track owns, or a track with one crossed cell, are no evidence.
-    np.testing.assert_array_equal(vacated_tracks(np.full(grid.shape, -1), lo, new, 0.5), [])
-    crossed = np.flatnonzero((owners == 7) & (new < lo))
-    assert len(crossed) >= (2 if moved else 0)
-    one = np.full(grid.shape, -1)
-    one.ravel()[crossed[:1]] = 7
-    assert len(vacated_tracks(one, lo, new, 0.5)) == 0
+    # Beams on no track's returns, or on another's, are no evidence for it.
+    none = np.full(25, -1)
+    assert len(vacated_tracks(owners, lo, 0.5, grid, sensor, ends, none)) == 0
+    np.testing.assert_array_equal(
+        vacated_tracks(owners, lo, 0.5, grid, sensor, ends, np.full(25, 3)), []
+    )
+    # Cells the track owns but that were not occupied before the scan count for nothing.
+    assert (
+        len(vacated_tracks(owners, np.zeros(grid.shape), 0.5, grid, sensor, ends, on_track)) == 0
+    )

@@ -360,7 +360,11 @@ def process_scan(
     new_owners = None
     vacated = np.zeros(0, np.int64)
     if cell_owners is not None:
-        vacated = vacated_tracks(cell_owners, log_odds, new_log_odds, params.log_odds_occupied)
+        beam_owner = np.full(len(marks), -1, np.int64)
+        beam_owner[idx] = point_owner
+        vacated = vacated_tracks(
+            cell_owners, log_odds, params.log_odds_occupied, grid, sensor, ends, beam_owner
+        )
         new_owners = _update_owners(
             cell_owners,
             new_log_odds,

@@ -277,24 +277,53 @@ def no_return_reach(ranges: np.ndarray, params) -> np.ndarray:
     return np.where(np.isposinf(r), reach, 0.0)
 
 
-#: Cells of one track's a scan's beams must pass through for it to count as vacated.
-VACATED_CELLS = 2
+#: Distinct cells of one track's that the beams ending on its returns must cross for it to
+#: count as vacated, and the stretch before each return they are looked for in (m).
+VACATED_CELLS = 3
+VACATED_REACH = 1.0
 
 
 def vacated_tracks(
-    cell_owners: np.ndarray, old_log_odds: np.ndarray, new_log_odds: np.ndarray, threshold: float
+    cell_owners: np.ndarray,
+    old_log_odds: np.ndarray,
+    threshold: float,
+    grid: "MapGrid",
+    sensor: np.ndarray,
+    ends: np.ndarray,
+    beam_owner: np.ndarray,
 ) -> np.ndarray:
-    """(V,) int: the ids of the tracks at least VACATED_CELLS of whose occupied cells this
-    scan's beams passed through (their log-odds fell).
+    """(V,) int: the ids of the tracks whose own returns this scan lie beyond their own marked
+    cells: at least VACATED_CELLS distinct cells the track owns, occupied before the scan, that
+    the beams ending on its returns (``beam_owner``, per beam the track its return is on, -1:
+    none; ``ends`` (B, 2) m) cross from two cells to VACATED_REACH before their ends.
 
     The evidence of motion of a person walking straight away from the sensor, whose returns
     never fall on floor seen free (their near side steps where their own body hid the floor):
-    the cells their returns marked a moment before are crossed by the beams now. Beams stop at
-    a static surface, so the cells a wall or a block's corner marked are not crossed, however
-    the cluster on them slides as the robot moves.
+    the beams that reach their back now pass through where their back was. A static surface's
+    returns are where they were: the beams ending on it do not cross its own marks.
     """
-    crossed = (cell_owners >= 0) & (old_log_odds > threshold) & (new_log_odds < old_log_odds)
-    ids, counts = np.unique(cell_owners[crossed], return_counts=True)
+    sel = np.flatnonzero(beam_owner >= 0)
+    if len(sel) == 0:
+        return np.zeros(0, np.int64)
+    res = grid.resolution
+    back = np.arange(2.0 * res, VACATED_REACH, 0.5 * res)  # m before each end
+    vec = ends[sel] - sensor
+    length = np.linalg.norm(vec, axis=1)
+    unit = vec / np.maximum(length, 1e-9)[:, None]
+    pts = ends[sel][:, None, :] - unit[:, None, :] * back[None, :, None]  # (B, D, 2)
+    flat, inside = grid.flat_index(pts.reshape(-1, 2))
+    flat = np.where(inside, flat, 0)
+    owner = np.repeat(beam_owner[sel], len(back))
+    ok = (
+        inside
+        & (back[None, :] < length[:, None]).ravel()
+        & (cell_owners.ravel()[flat] == owner)
+        & (old_log_odds.ravel()[flat] > threshold)
+    )
+    if not ok.any():
+        return np.zeros(0, np.int64)
+    pairs = np.unique(np.column_stack([owner[ok], flat[ok]]), axis=0)
+    ids, counts = np.unique(pairs[:, 0], return_counts=True)
     return ids[counts >= VACATED_CELLS].astype(np.int64)
 
 
