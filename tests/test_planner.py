@@ -90,13 +90,7 @@ def test_a_far_cell_within_the_margin_waits_for_the_lookahead(lookahead):
     robot is within the lookahead of it; without, at once."""
     s = load_scenario("empty_room")
     params = dc.replace(P.planner, blocked_lookahead=lookahead)
-    dut = RRTStarPlanner(params, robot_radius=0.177, kappa_max=KAPPA, period=1 / 15, seed=0)
-    context = dut.CreateDefaultContext()
-    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
-    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
-    dut.GetInputPort("static_map").FixValue(context, map_of(s))
-    sim = Simulator(dut, context)
-    sim.AdvanceTo(0.01)
+    dut, context, sim = _planner_on(map_of(s), s.robot.start, s.robot.goal, params)
     path: Path = dut.GetOutputPort("path").Eval(context)
     assert path.status == "ok"
     limit = 0.177 + 0.5 * params.clearance_margin
@@ -127,13 +121,7 @@ def test_a_far_cell_on_the_path_replans_at_once():
     the lookahead."""
     s = load_scenario("empty_room")
     params = dc.replace(P.planner, blocked_lookahead=2.0)
-    dut = RRTStarPlanner(params, robot_radius=0.177, kappa_max=KAPPA, period=1 / 15, seed=0)
-    context = dut.CreateDefaultContext()
-    dut.GetInputPort("robot_pose").FixValue(context, np.array(s.robot.start))
-    dut.GetInputPort("goal").FixValue(context, np.array(s.robot.goal))
-    dut.GetInputPort("static_map").FixValue(context, map_of(s))
-    sim = Simulator(dut, context)
-    sim.AdvanceTo(0.01)
+    dut, context, sim = _planner_on(map_of(s), s.robot.start, s.robot.goal, params)
     path: Path = dut.GetOutputPort("path").Eval(context)
     dut.GetInputPort("static_map").FixValue(context, _post_beside(s, path, 7.0, 0.0))
     sim.AdvanceTo(0.2)

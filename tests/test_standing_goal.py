@@ -5,8 +5,7 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
-from planning_cases import KAPPA, P, _with_person, map_of
-from pydrake.systems.analysis import Simulator
+from planning_cases import KAPPA, P, _planner_on, _with_person, map_of
 
 from drake_nav import load_scenario, run_episode, scenario_from_string
 from drake_nav.algorithms.clearance import ClearanceMap
@@ -102,16 +101,7 @@ def test_the_follower_stops_within_the_tolerance_of_the_goal_the_path_serves():
 
 
 def _planner(static_map, pose, goal, params=ON):
-    dut = RRTStarPlanner(
-        params, robot_radius=RADIUS, kappa_max=KAPPA, period=1 / 15, seed=0, goal_tolerance=TOL
-    )
-    context = dut.CreateDefaultContext()
-    dut.GetInputPort("robot_pose").FixValue(context, np.asarray(pose, float))
-    dut.GetInputPort("goal").FixValue(context, np.asarray(goal, float))
-    dut.GetInputPort("static_map").FixValue(context, static_map)
-    sim = Simulator(dut, context)
-    sim.AdvanceTo(0.01)
-    return dut, context, sim
+    return _planner_on(static_map, pose, goal, params)  # (its goal tolerance: TOL, 0.25 m)
 
 
 def test_a_person_beside_the_goal_gives_the_safe_pose_nearest_it_within_the_tolerance():

@@ -331,8 +331,7 @@ def _update_owners(
     cell_owners,
     new_log_odds,
     grid,
-    idx,
-    point_owner,
+    beam_owner,
     ends,
     marks,
     track_xy,
@@ -347,8 +346,6 @@ def _update_owners(
     person who walked off (the tracker may have started a new track)."""
     new_owners = cell_owners.copy()
     flat_owner = new_owners.ravel()
-    beam_owner = np.full(len(marks), -1, np.int64)
-    beam_owner[idx] = point_owner
     flat, inside = grid.flat_index(ends[marks])
     flat_owner[flat[inside]] = beam_owner[marks][inside]
     if track_ids is not None and np.any(track_moving):
