@@ -159,11 +159,16 @@ def test_a_goal_in_a_fixed_obstacle_or_with_the_switch_off_fails_as_before(case)
     assert path.status == "goal_in_obstacle" and path.target == "goal"
 
 
-def test_the_planner_refuses_a_bad_goal_tolerance():
-    with pytest.raises(ValueError, match="goal_tolerance = -1"):
-        RRTStarPlanner(
-            P.planner, robot_radius=RADIUS, kappa_max=KAPPA, period=0.1, goal_tolerance=-1
-        )
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"goal_tolerance": -1}, "goal_tolerance = -1"),
+        ({"cruise_speed": np.nan}, "cruise_speed = nan"),
+    ],
+)
+def test_the_planner_refuses_a_bad_goal_tolerance_or_cruise_speed(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        RRTStarPlanner(P.planner, robot_radius=RADIUS, kappa_max=KAPPA, period=0.1, **kwargs)
 
 
 # --- the episode -----------------------------------------------------------------------------

@@ -179,8 +179,9 @@ class RRTStarPlanner(LeafSystem):
         cruise_speed: float = 0.5,
     ):
         super().__init__()
-        if not (np.isfinite(goal_tolerance) and goal_tolerance > 0):
-            raise ValueError(f"goal_tolerance = {goal_tolerance!r}: must be a number > 0")
+        for name, value in (("goal_tolerance", goal_tolerance), ("cruise_speed", cruise_speed)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: must be a number > 0")
         self._params = params
         self._tolerance = float(goal_tolerance)
         self._cruise = float(cruise_speed)
