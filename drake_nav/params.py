@@ -206,11 +206,11 @@ class TrackerParams(_Validated):
     # the map had seen free floor (False: a significant speed suffices): on cluttered rooms
     # 65% of moving track-scans were phantoms on newly revealed block corners and edges
     free_space_evidence: bool = True
-    # a scan whose beams cross cells the track's returns marked counts as evidence too (False:
-    # floor seen free only): a walker going straight away from the robot steps where their own
-    # body hid the floor, stayed `standing`, was mapped across a narrow corridor, and the
-    # robot stood behind them for the rest of the episode (off: measured, it lets clutter
-    # through too, docs/perception.md)
+    # for a track going away along the line of sight, a scan whose beams cross cells its
+    # returns marked counts as evidence too (False: floor seen free only): a walker going
+    # straight away from the robot steps where their own body hid the floor, stayed
+    # `standing`, was mapped across a narrow corridor, and the robot stood behind them for the
+    # rest of the episode (off: measured, it lets clutter through too, docs/perception.md)
     vacated_evidence: bool = False
     # a confirmed track hidden behind something nearer (every beam across it returns short of
     # it) coasts without counting misses until its position std exceeds unseen_max_std (False:

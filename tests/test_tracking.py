@@ -223,21 +223,43 @@ def test_a_track_moves_only_on_floor_seen_free():
     assert _walk(True, on).evidence.tolist() == [45]
 
 
+def _walk_away(params, sensor):
+    """A target at 1 m/s along x from (1, 2), its measurements never on floor seen free, the
+    clusterer naming it vacated every other scan (another track the others)."""
+    state = TrackState.empty(0.0)
+    for k in range(45):
+        z = np.array([[1.0 + k * DT, 2.0]])
+        vacated = state.ids.copy() if k % 2 else np.array([99])
+        state = tracker_step(
+            state,
+            k * DT,
+            z,
+            R[None],
+            params,
+            sensor=sensor,
+            seen_free=np.array([False]),
+            vacated=vacated,
+        )
+    return state
+
+
 @pytest.mark.parametrize("switch", [True, False])
 def test_a_track_whose_cells_the_beams_cross_moves_with_the_vacated_evidence(switch):
     """A target walking away at 1 m/s over never-seen cells (its own body hid the floor), whose
     earlier cells the beams cross each scan (the clusterer's ``vacated``): moving with
     ``vacated_evidence``, not without; a scan that names another track counts for nothing."""
     params = TrackerParams(free_space_evidence=True, motion_evidence=2, vacated_evidence=switch)
-    state = TrackState.empty(0.0)
-    for k in range(45):
-        z = np.array([[1.0 + k * DT, 2.0]])
-        vacated = state.ids.copy() if k % 2 else np.array([99])
-        state = tracker_step(
-            state, k * DT, z, R[None], params, seen_free=np.array([False]), vacated=vacated
-        )
+    state = _walk_away(params, (0.0, 2.0, 0.0, np.deg2rad(270.0), 10.0))  # behind it on its line
     assert state.moving.tolist() == [switch]
     assert state.evidence.tolist() == ([22] if switch else [0])
+
+
+def test_the_vacated_evidence_counts_only_for_a_track_going_away_along_the_line_of_sight():
+    """The same target seen from beside its way (its velocity across the line of sight, where
+    floor seen free shows a walker) gets none of it."""
+    params = TrackerParams(free_space_evidence=True, motion_evidence=2, vacated_evidence=True)
+    state = _walk_away(params, (2.0, -2.0, np.pi / 2, np.deg2rad(270.0), 10.0))
+    assert state.evidence.tolist() == [0] and state.moving.tolist() == [False]
 
 
 def test_occluded_means_every_beam_across_the_person_returned_short():

@@ -364,6 +364,22 @@ def fuse_radius(
     return new_mean, new_var
 
 
+#: rad, how near the line of sight from the sensor a track's velocity must point for the
+#: vacated evidence (``vacated_evidence``).
+AWAY_ANGLE = np.deg2rad(30.0)
+
+
+def _going_away(x: np.ndarray, sensor) -> np.ndarray:
+    """(K,) bool: states [px, py, vx, vy] whose velocity points away from the sensor within
+    AWAY_ANGLE of the line of sight."""
+    los = x[:, :2] - np.asarray(sensor[:2], float)
+    v = x[:, 2:]
+    cos = np.sum(los * v, axis=1) / np.maximum(
+        np.linalg.norm(los, axis=1) * np.linalg.norm(v, axis=1), 1e-12
+    )
+    return cos > np.cos(AWAY_ANGLE)
+
+
 def tracker_step(
     state: TrackState,
     t: float,
@@ -393,7 +409,8 @@ def tracker_step(
         seen_free: (C,) bool, each measurement's returns fell on floor the map had seen free
             (the evidence of motion of ``params.free_space_evidence``; None: all True).
         vacated: ids of the tracks whose marked cells this scan's beams crossed (with
-            ``params.vacated_evidence``, each one measurement of evidence of motion more).
+            ``params.vacated_evidence`` and ``sensor``, each one measurement of evidence of
+            motion more for a track going away from the sensor along its line of sight).
         scan: (angles (N,) rad, ranges (N,) m) of this scan in the sensor frame, with
             ``sensor``, for ``params.coast_occluded`` (None: no occlusion reasoning).
     """
@@ -434,9 +451,11 @@ def tracker_step(
         )
         evidence = state.evidence.copy()
         evidence[rows] += seen_free[cols]
-        if params.vacated_evidence and vacated is not None and len(vacated):
-            # (a track seen this scan whose earlier cells the beams now cross)
-            evidence[rows] += np.isin(state.ids[rows], vacated) & ~seen_free[cols]
+        if params.vacated_evidence and vacated is not None and len(vacated) and sensor:
+            # A track seen this scan whose earlier cells the beams now cross, going away from
+            # the sensor along its line of sight (where floor seen free cannot show).
+            away = _going_away(state.x[rows], sensor)
+            evidence[rows] += np.isin(state.ids[rows], vacated) & ~seen_free[cols] & away
         state = dc.replace(state, radius=r_mean, radius_var=r_var, evidence=evidence)
     misses = state.misses.copy()
     unseen = np.zeros(len(state), bool)

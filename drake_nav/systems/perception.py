@@ -279,7 +279,11 @@ class KalmanTracker(LeafSystem):
         if old.t < 0:  # first scan: start the clock
             old = TrackState.empty(clusters.t)
         sensor, scan = None, None
-        wants_pose = self._params.coast_unseen or self._params.coast_occluded
+        wants_pose = (
+            self._params.coast_unseen
+            or self._params.coast_occluded
+            or self._params.vacated_evidence
+        )
         if wants_pose and self.GetInputPort("robot_pose").HasValue(context):
             pose = self.GetInputPort("robot_pose").Eval(context)
             if np.all(np.isfinite(pose)):
