@@ -8,7 +8,9 @@ Each variant is a ``drake-nav bench`` of the suites under a profile and override
 ``paper`` (Algorithms 1 and 3 as written), ``default``, and ``default`` less one addition
 (``no_<name>``: its switch off, the rest at the defaults; see VARIANTS). Results go to
 ``DIR/<variant>/<suite>/`` (a bench directory each: resumable, ``results.csv`` per episode).
-Seeds 20-39 by default: never used to choose an addition or a default.
+Seeds 20-39 by default: never used to choose an addition or a default. The rows of the
+current default and of the variants measured against it are committed in docs/ablation/
+(``--out docs/ablation --report`` makes their table).
 
 The report, per suite, variant and method: episodes; success, collisions with the robot above
 0.1 m/s at contact (``impact``: a collision the robot drove into, not one it was walked into at
@@ -68,6 +70,26 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),
+    # default less every addition whose own row showed no benefit outside its interval (seeds
+    # 20-39): the joint test of switching them off together, on fresh seeds
+    "lean": (
+        "default",
+        (
+            "gvo.turn_away=false",
+            "gvo.contact_fallback=false",
+            "gvo.trailing_reach=false",
+            "gvo.brake_aware_fallback=false",
+            "gvo.static_map=false",
+            "gvo.escape_speed=null",
+            "gvo.acceleration_window=null",
+            "gvo.stale_stop=false",
+            "tracker.maneuver=false",
+            "tracker.reacquire=false",
+            "planner.standing_berth=0",
+        ),
+    ),
+    "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),
+    "with_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=true",)),
 }
 
 

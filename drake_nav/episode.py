@@ -263,13 +263,14 @@ class _EventLog:
                     f" {self.nav.planner.stall_time:g} s",
                 )
             if stats.plans and stats.turns[-1]:
-                self._note(
-                    t,
-                    "planner turn",
-                    stats.plans,
-                    "no path leaves within the turn limit of the robot's heading: planned with a"
-                    " turn in place at the start",
+                why = (
+                    "a turn in place and the path it faces are quicker than the path within"
+                    " the turn limit of the robot's heading"
+                    if stats.quick_turns[-1]
+                    else "no path leaves within the turn limit of the robot's heading"
                 )
+                why += ": planned with a turn in place at the start"
+                self._note(t, "planner turn", stats.plans, why)
         if nav.gvo is not None:
             diag = self._eval(nav.gvo, "diagnostics")
             if diag.mode in ("stop", "invalid"):

@@ -286,6 +286,11 @@ class PlannerParams(_Validated):
     # radius) does (None: the whole path ahead; off until measured, see docs/planner.md): the
     # far map grows a cell at a time, and the planner replanned at every scan for each cell
     blocked_lookahead: float | None = num(None, gt=0.0)
+    # a path is not blocked for coming as near the map as the robot already stands (less half a
+    # cell; False: the limit holds from the robot's own place on, see docs/planner.md): a
+    # robot standing nearer a wall than the limit replanned "blocked" at every scan, since
+    # every path from there starts that near
+    blocked_own_clearance: bool = False
     # m, extra clearance the path keeps from cells a standing person marked (addition, 0 in the
     # paper profile: people who stand may walk off, and a path brushing one was walked into;
     # dropped where no path keeps it)
@@ -308,6 +313,12 @@ class PlannerParams(_Validated):
     # m beyond dis_th from the walker's ground (chosen: the GVO's person_margin, 0.25 m, and a
     # little)
     overtake_berth: float = num(0.3, ge=0.0)
+    # rad/s the robot turns in place at, to weigh a path that leaves the start beyond the turn
+    # limit of its heading (turning in place first) against the one within it: the one of
+    # shorter length / cruise speed + initial turn / this rate is taken (None: off, a turn in
+    # place only where no path leaves within the limit; see docs/planner.md): a robot that had
+    # dodged to face away from its way looped round 2 m to get back to it
+    start_turn_rate: float | None = num(None, gt=0.0)
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)

@@ -44,6 +44,8 @@ PAPER: dict[str, dict[str, Any]] = {
         "blocked_lookahead": None,
         "standing_goal": False,
         "overtake_lookahead": None,
+        "start_turn_rate": None,
+        "blocked_own_clearance": False,
     },
     "gvo": {
         "acceleration_window": None,

@@ -139,3 +139,24 @@ def test_the_results_tables_count_outcomes_as_the_files_hold_them(tmp_path):
     assert cells[:2] == ["gvo_rrt", "4"]
     assert cells[2] == "1 (25.0%, 4.6-69.9)"
     assert cells[3:] == ["2", "1", "1", "1", "0"]
+
+
+def test_the_committed_ablation_rows_are_whole_and_reported():
+    """docs/ablation/<variant>/<suite>/results.csv: each suite's 20 seeds (20-39) of every
+    scenario, and the report's success counts those rows' successes."""
+    import csv
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "docs" / "ablation"
+    table = gvo_ablation.report(root)
+    found = sorted(root.glob("*/*/results.csv"))
+    assert found
+    for path in found:
+        with path.open(newline="") as f:
+            rows = list(csv.DictReader(f))
+        scenarios = {r["scenario"] for r in rows}
+        assert {int(r["seed"]) for r in rows} == set(range(20, 40)), path
+        assert len(rows) == 20 * len(scenarios), path
+        wins = sum(r["outcome"] == "success" for r in rows)
+        variant, suite = path.parent.parent.name, path.parent.name
+        assert f"| {suite} | {variant} | gvo_rrt | {len(rows)} | {wins}/{len(rows)} (" in table

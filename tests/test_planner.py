@@ -409,3 +409,32 @@ def test_a_stalled_robot_replans_from_where_it_stands():
     np.testing.assert_allclose([path.x[0], path.y[0]], moved[:2], atol=1e-9)
     sim.AdvanceTo(2.6)  # the stall clock restarted with the plan
     assert dut.GetOutputPort("planner_stats").Eval(context).plans == 2
+
+
+@pytest.mark.parametrize("own", [False, True])
+def test_a_robot_nearer_a_wall_than_the_limit_is_not_blocked_by_itself(own):
+    """The robot stands 0.20 m from the room's south wall (inside the replan limit, radius +
+    half the margin = 0.227 m), the goal along the wall. Every path from there starts that
+    near the wall (the start's threshold is the robot's own clearance): without
+    ``blocked_own_clearance`` the planner replans "blocked" at every scan, the map unchanged;
+    with it, not, and a post newly mapped on the path ahead still replans."""
+    s = load_scenario("empty_room")
+    m = map_of(s)
+    column = np.column_stack([np.full(2001, 1.0), np.linspace(0.0, 1.0, 2001)])
+    c = occupancy_clearance(m.occupied(), m.origin, m.resolution, column)
+    pose, goal = np.array([*column[np.argmin(np.abs(c - 0.2))], 0.0]), np.array([9.0, 1.0])
+    here = occupancy_clearance(m.occupied(), m.origin, m.resolution, pose[None, :2])[0]
+    assert 0.177 < here < 0.227  # (the setup, on the map's cells)
+    params = dc.replace(P.planner, blocked_own_clearance=own)
+    dut, context, sim = _planner_on(m, pose, goal, params)
+    path: Path = dut.GetOutputPort("path").Eval(context)
+    assert path.status == "ok"
+    sim.AdvanceTo(0.5)  # seven more scans, nothing changed
+    reasons = dut.GetOutputPort("planner_stats").Eval(context).reasons
+    if not own:
+        assert reasons == ("first",) + ("blocked",) * 7
+        return
+    assert reasons == ("first",)
+    dut.GetInputPort("static_map").FixValue(context, _post_beside(s, path, 5.0, 0.0))
+    sim.AdvanceTo(0.6)
+    assert dut.GetOutputPort("planner_stats").Eval(context).reasons == ("first", "blocked")

@@ -42,6 +42,8 @@ ADDITIONS_OFF = {
         "grid_route": False,
         "standing_berth": 0.0,
         "blocked_lookahead": None,
+        "start_turn_rate": None,
+        "blocked_own_clearance": False,
     },
     "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
 }
@@ -73,7 +75,13 @@ def test_default_profile_changes_nothing_and_defaults_keep_the_additions_on():
         **{
             k: v
             for k, v in ADDITIONS_OFF["planner"].items()
-            if k not in ("standing_berth", "blocked_lookahead")
+            if k
+            not in (
+                "standing_berth",
+                "blocked_lookahead",
+                "start_turn_rate",
+                "blocked_own_clearance",
+            )
         },
     )
 

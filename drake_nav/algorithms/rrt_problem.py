@@ -9,6 +9,7 @@ import numpy as np
 
 from drake_nav.algorithms.clearance import ClearanceMap, reachable
 from drake_nav.algorithms.geodesic import GeodesicBound
+from drake_nav.algorithms.kinematics import wrap_angle
 from drake_nav.algorithms.rrt_tree import (
     ScalarClearance,
     Tree,
@@ -18,7 +19,7 @@ from drake_nav.algorithms.rrt_tree import (
 from drake_nav.algorithms.smoothing import _length, shortcut_path
 from drake_nav.messages import PATH_SOURCES
 
-__all__ = ["SOURCES", "PlanResult", "length_bound"]
+__all__ = ["SOURCES", "PlanResult", "length_bound", "start_turn", "travel_time"]
 
 
 #: The kinds of path a plan returns (PlanResult.source; messages.PATH_SOURCES): the tree's
@@ -57,6 +58,23 @@ class PlanResult:
     first_path_time: float | None = None  # s of wall time until the first pass found a path
     source: str = ""  # where the smoothed path came from (SOURCES; "" unless ok)
     samples: int = 0  # samples drawn over every pass
+
+
+def start_turn(smooth: dict, yaw: float, lead: float = 0.3) -> float:
+    """rad, |the turn from heading ``yaw`` to the direction of a smoothed path's point ``lead``
+    m along it (its last point if shorter)| (0 for a path with no length)."""
+    x, y, s = smooth["x"], smooth["y"], smooth["s"]
+    i = min(int(np.searchsorted(s, lead)), len(s) - 1)
+    dx, dy = x[i] - x[0], y[i] - y[0]
+    if dx == 0.0 and dy == 0.0:
+        return 0.0
+    return abs(float(wrap_angle(np.arctan2(dy, dx) - yaw)))
+
+
+def travel_time(smooth: dict, yaw: float, speed: float, turn_rate: float) -> float:
+    """s, a plain estimate of the time to take a smoothed path from heading ``yaw``: its
+    length at ``speed`` (m/s) after turning toward it at ``turn_rate`` (rad/s)."""
+    return float(smooth["s"][-1]) / speed + start_turn(smooth, yaw) / turn_rate
 
 
 def length_bound(

@@ -14,7 +14,7 @@ from drake_nav.algorithms.clearance import ClearanceMap, occupancy_clearance
 from drake_nav.algorithms.goal_pose import nearest_safe_point
 from drake_nav.algorithms.gvo_people import ATTACHED_GAP
 from drake_nav.algorithms.overtake import swept_cells, walker_to_pass
-from drake_nav.algorithms.rrt_problem import length_bound
+from drake_nav.algorithms.rrt_problem import length_bound, start_turn, travel_time
 from drake_nav.algorithms.rrt_star import plan_path
 from drake_nav.messages import Immutable, Path, StaticMap, Tracks
 from drake_nav.params import PlannerParams
@@ -48,7 +48,10 @@ class PlannerStats(Immutable):
         berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
             people marked (False: no path did, and it was planned without the berth).
         turns: per plan, whether its path starts with a turn in place (no path left within
-            the turn limit of the robot's heading).
+            the turn limit of the robot's heading, or, with ``start_turn_rate``, the turn
+            was quicker).
+        quick_turns: per plan, whether it turns in place because that was quicker than the
+            path within the turn limit (``start_turn_rate``).
         sources: per plan, where its path came from (messages.PATH_SOURCES; "" for a plan
             that failed).
         lengths: per plan, its path's length (m; 0 for a plan that failed).
@@ -65,6 +68,7 @@ class PlannerStats(Immutable):
     sources: tuple = ()
     lengths: tuple = ()
     targets: tuple = ()
+    quick_turns: tuple = ()
 
 
 def path_from_plan(result, t: float, target: str = "goal", goal=None) -> Path:
@@ -130,7 +134,14 @@ class RRTStarPlanner(LeafSystem):
     Where no path leaves within the turn limit of the robot's heading (``no_path``, e.g. the
     robot stopped facing a wall), the plan is made again with the first edge free: the robot
     turns in place (the follower's speed reference is 0 while the heading error exceeds 90
-    degrees), as a differential drive can; every other turn keeps the limit.
+    degrees), as a differential drive can; every other turn keeps the limit. With
+    ``start_turn_rate`` set, a plan is also made with the first edge free where a path within
+    the limit exists, and taken where it leaves beyond the limit and its
+    :func:`~drake_nav.algorithms.rrt_problem.travel_time` (length at the cruise speed, the
+    first turn at that rate) is the shorter: a robot facing away from its way turns rather
+    than loops. With ``blocked_own_clearance``, the path ahead is blocked only where it comes
+    nearer the map than the robot already stands (less half a cell), not for the start every
+    path from there has.
 
     The searches of one replan (berth, plain, turn in place) share ``sample_budget``: the
     berth search half of it, the others what is left, each at least a quarter; a replan's
@@ -221,6 +232,7 @@ class RRTStarPlanner(LeafSystem):
         map_t,
         planned_map_t,
         still_for: float,
+        resolution: float,
     ) -> str | None:
         if path.status == "none":
             return "first"
@@ -245,6 +257,11 @@ class RRTStarPlanner(LeafSystem):
             return None
         limit = self._radius + 0.5 * self._params.clearance_margin
         clear = clearance_ahead(ahead, False)
+        if self._params.blocked_own_clearance:
+            # Not blocked for coming as near the map as the robot already stands (less half
+            # a cell): a plan from here could not leave farther (its start's threshold).
+            here = float(clearance_ahead(np.asarray(pose[:2], float)[None], False)[0])
+            limit = min(limit, here - 0.5 * resolution)
         lookahead = self._params.blocked_lookahead
         if lookahead is None:
             if np.min(clear) < limit:
@@ -309,6 +326,7 @@ class RRTStarPlanner(LeafSystem):
             static_map.t,
             planned_map_t,
             t - moved_t,
+            resolution,
         )
         passing = None
         if reason is None and path.status == "ok":
@@ -331,7 +349,7 @@ class RRTStarPlanner(LeafSystem):
             state.get_mutable_abstract_state(int(self._passed)).set_value((track_id, t))
             pass_map = ClearanceMap.from_occupancy(occupied | swept, origin, resolution)
             pass_map = pass_map.with_berth(swept, self._params.overtake_berth)
-            result, kept, turned = self._replan(
+            result, kept, turned, quick = self._replan(
                 pose, goal, pass_map, people(), reason, stats.plans
             )
             if result.status != "ok":
@@ -339,7 +357,9 @@ class RRTStarPlanner(LeafSystem):
             target = "goal"
         else:
             target, aim = self._aim(pose, goal, cmap, occupied, owned())
-            result, kept, turned = self._replan(pose, aim, cmap, people(), reason, stats.plans)
+            result, kept, turned, quick = self._replan(
+                pose, aim, cmap, people(), reason, stats.plans
+            )
         ms = (time.perf_counter() - start) * 1e3
         new_path = path_from_plan(result, context.get_time(), target, goal)
         state.get_mutable_abstract_state(int(self._path)).set_value(new_path)
@@ -355,6 +375,7 @@ class RRTStarPlanner(LeafSystem):
                 (*stats.sources, new_path.source),
                 (*stats.lengths, new_path.length),
                 (*stats.targets, new_path.target),
+                (*stats.quick_turns, quick),
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
@@ -457,8 +478,10 @@ class RRTStarPlanner(LeafSystem):
 
     def _replan(self, pose, goal, cmap: ClearanceMap, people, reason: str, plans: int):
         """One replan: the berth-keeping search where it can pay (within ``berth_detour`` of
-        the plain path), then the plain one, then one turning in place at the start. Returns
-        (the plan, whether it keeps the berth, whether it turns in place)."""
+        the plain path), then the plain one, then one turning in place at the start; with
+        ``start_turn_rate``, one turning in place where that is quicker (:func:`travel_time`).
+        Returns (the plan, whether it keeps the berth, whether it turns in place, whether
+        because that was quicker)."""
         berth = self._params.standing_berth
         berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
         # After a failure, retry on the map as is (no second, berth-keeping search).
@@ -523,4 +546,17 @@ class RRTStarPlanner(LeafSystem):
             result = plan(grid, turned)
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
-        return result, kept, turned
+        rate = self._params.start_turn_rate
+        if rate is not None and result.status == "ok" and not turned:
+            # A path leaving beyond the turn limit (a turn in place first), where it is
+            # quicker; within the limit it is one the first search could have made.
+            free = plan(berth_map if kept else cmap, True)
+            yaw, speed = float(pose[2]), self._cruise
+            if (
+                free.status == "ok"
+                and start_turn(free.smooth, yaw) > np.deg2rad(self._params.angle_th_deg)
+                and travel_time(free.smooth, yaw, speed, rate)
+                < travel_time(result.smooth, yaw, speed, rate)
+            ):
+                return free, kept, True, True
+        return result, kept, turned, False
