@@ -70,27 +70,26 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),
-    # default less every addition whose own row showed no benefit outside its interval (seeds
-    # 20-39): the joint test of switching them off together, on fresh seeds
-    "lean": (
-        "default",
-        (
-            "gvo.turn_away=false",
-            "gvo.contact_fallback=false",
-            "gvo.trailing_reach=false",
-            "gvo.brake_aware_fallback=false",
-            "gvo.static_map=false",
-            "gvo.escape_speed=null",
-            "gvo.acceleration_window=null",
-            "gvo.stale_stop=false",
-            "tracker.maneuver=false",
-            "tracker.reacquire=false",
-            "planner.standing_berth=0",
-        ),
-    ),
     "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),
     "with_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=true",)),
 }
+
+#: The rows whose addition showed no benefit outside its interval (seeds 20-39, docs/gvo.md).
+UNPROVEN = (
+    "no_turn_away",
+    "no_contact_fallback",
+    "no_trailing_reach",
+    "no_brake_aware_fallback",
+    "no_static_map",
+    "no_escape",
+    "no_acceleration_window",
+    "no_stale_stop",
+    "no_tracker_maneuver",
+    "no_tracker_reacquire",
+    "no_standing_berth",
+)
+# default less every one of them at once: the joint test of switching them off, on fresh seeds
+VARIANTS["lean"] = ("default", tuple(o for name in UNPROVEN for o in VARIANTS[name][1]))
 
 
 def run(args) -> None:

@@ -68,6 +68,10 @@ def test_gvo_ablation_variants_are_valid_overrides():
         configure_params(Params(), profile, overrides)  # raises on a bad one
         if name.startswith("no_"):
             assert profile == "default" and len(overrides) == 1, name
+    # lean: every unproven addition off at once, each as its own row switches it off
+    lean = gvo_ablation.VARIANTS["lean"][1]
+    assert len(lean) == len(gvo_ablation.UNPROVEN) == 11
+    assert "gvo.person_margin=0" not in lean and "gvo.turn_away=false" in lean
 
 
 def test_gvo_ablation_paired_difference():
