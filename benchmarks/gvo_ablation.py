@@ -72,6 +72,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),
     "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),
     "with_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=true",)),
+    "with_hit_escape": ("default", ("gvo.hit_escape=true",)),
 }
 
 #: The rows whose addition showed no benefit outside its interval (seeds 20-39, docs/gvo.md).

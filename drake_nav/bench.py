@@ -354,13 +354,13 @@ def run_bench(
     loaded = expand_scenarios(scenarios)
     if not loaded:
         raise ConfigError(None, "SCENARIO", "", "name at least one scenario")
-    from drake_nav.profiles import configure_params
+    from drake_nav.profiles import configure_scenario
 
     sweep = parse_sets(tuple(overrides))
     combinations = sweep.combinations()
     for s in loaded:  # a bad profile or override is an error now, not in every episode
         for combination in combinations:
-            configure_params(s.params, profile, sweep.overrides(combination))
+            configure_scenario(s, profile, sweep.overrides(combination))
     out = _prepare_out(Path(out), force)
     swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
     _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values)

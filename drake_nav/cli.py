@@ -170,11 +170,9 @@ def _cmd_world(args: argparse.Namespace) -> int:
 
 def _configured(args: argparse.Namespace) -> Scenario:
     """The scenario named by ``args.scenario`` with ``--profile`` and ``--set`` applied."""
-    from drake_nav.profiles import configure_params
+    from drake_nav.profiles import configure_scenario
 
-    scenario = load_scenario(args.scenario)
-    scenario.params = configure_params(scenario.params, args.profile, args.set)
-    return scenario
+    return configure_scenario(load_scenario(args.scenario), args.profile, args.set)
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -219,10 +217,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from drake_nav.episode import run_episode, write_episode
     from drake_nav.navigation import METHODS
-    from drake_nav.profiles import configure_params
+    from drake_nav.profiles import configure_scenario
 
     scenario = load_scenario(args.scenario)
-    configure_params(scenario.params, args.profile, args.set)  # bad input exits 2 here
+    configure_scenario(scenario, args.profile, args.set)  # bad input exits 2 here
     if args.method not in METHODS:
         raise ConfigError(None, "--method", args.method, f"must be one of {', '.join(METHODS)}")
     if args.seed < 0:
@@ -374,7 +372,8 @@ def _add_profile_arguments(p: argparse.ArgumentParser, sweep: bool = False) -> N
         default=[],
         metavar="SECTION.FIELD=VALUE",
         help="override one parameter after the profile, e.g. --set gvo.p_th=0.2 or "
-        "--set gvo.acceleration_window=null (repeatable)"
+        "--set gvo.acceleration_window=null, or how the people move: --set "
+        "crowd_model.kind=orca (repeatable)"
         + (
             "; several comma-separated values sweep it: --set gvo.p_th=0.1,0.2 runs every "
             "combination of the swept fields' values"

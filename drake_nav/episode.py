@@ -22,7 +22,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_nav.metrics import MONITOR_METRICS, social_metrics
 from drake_nav.navigation import build_navigation_diagram
-from drake_nav.profiles import configure_params
+from drake_nav.profiles import configure_scenario
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     crowd,
@@ -369,7 +369,8 @@ def run_episode(
         realtime_rate: pace the simulation (1.0 = real time); 0 runs as fast as possible.
         profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), over the scenario's
             parameters.
-        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile.
+        overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile (a
+            ``crowd_model.FIELD`` one to the scenario's people).
         scans: keep every lidar scan (``EpisodeResult.scans``; ``scans.npz`` of
             :func:`write_episode`), e.g. for ``drake-nav render --scan``.
 
@@ -377,7 +378,7 @@ def run_episode(
         ConfigError: an unknown profile or a bad override (before anything is built).
     """
     overrides = list(overrides)
-    scenario = dc.replace(scenario, params=configure_params(scenario.params, profile, overrides))
+    scenario = configure_scenario(scenario, profile, overrides)
     if record is not None and meshcat is None:
         from drake_nav.visualization import make_meshcat
 

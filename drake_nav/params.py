@@ -426,6 +426,12 @@ class GVOParams(_Validated):
     # (False: stop, as the paper): a robot that had crossed a walker's line at speed was hit
     # while braking for the stop
     contact_fallback: bool = True
+    # where no action keeps the margins and the people's predicted motion reaches the robot
+    # standing where it is, of the actions no faster than now or u* that keep the static
+    # margin and come within 0.1 m of no person, the one farthest from everyone (False: the
+    # longest-lasting action or the stop, as the paper): people who did not see the robot
+    # walked into it while it stood
+    hit_escape: bool = False
     # stop when the tracks are older than stale_after (no scans) (False: act on the last
     # tracks, as the paper): during a lidar dropout the tracks no longer move with the people
     stale_stop: bool = True

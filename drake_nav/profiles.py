@@ -13,7 +13,10 @@ A profile is a set of parameter values applied over a scenario's own parameters:
 An override is ``SECTION.FIELD=VALUE`` (``gvo.p_th=0.2``, ``gvo.acceleration_window=null``,
 ``planner.grid_route=true``), applied after the profile, checked like a scenario file's
 parameters: a bad one raises :class:`~drake_nav.validation.ConfigError` reading
-``--set gvo.p_th=abc: must be a number``.
+``--set gvo.p_th=abc: must be a number``. The scenario's ``crowd_model`` section may be set the
+same way (``crowd_model.kind=orca``, ``crowd_model.robot_visible=false``): any scenario's
+people then move by that model (a person's own ``model`` still wins), e.g. to rerun a suite of
+scripted people with reactive ones.
 """
 
 import dataclasses as dc
@@ -24,6 +27,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from drake_nav.params import Params, PlannerParams
+from drake_nav.scenario import CrowdModelSpec, Scenario
 from drake_nav.validation import ConfigError, check_values
 
 __all__ = [
@@ -33,6 +37,7 @@ __all__ = [
     "apply_overrides",
     "apply_profile",
     "configure_params",
+    "configure_scenario",
     "parse_override",
 ]
 
@@ -56,6 +61,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "trailing_reach": False,
         "brake_aware_fallback": False,
         "contact_fallback": False,
+        "hit_escape": False,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,
@@ -90,9 +96,13 @@ class OverrideError(ConfigError):
         return self.args[0]
 
 
+#: Sections of the scenario (not of its parameters) that an override may set.
+SCENARIO_SECTIONS: dict[str, type] = {"crowd_model": CrowdModelSpec}
+
+
 def _sections() -> dict[str, type]:
     hints = typing.get_type_hints(Params)
-    return {f.name: hints[f.name] for f in dc.fields(Params)}
+    return {**{f.name: hints[f.name] for f in dc.fields(Params)}, **SCENARIO_SECTIONS}
 
 
 def _parse_value(text: str, value: str, tp: Any) -> Any:
@@ -179,9 +189,18 @@ def apply_profile(params: Params, profile: str) -> Params:
 
 def apply_overrides(params: Params, overrides: Sequence[str]) -> Params:
     """``params`` with each ``SECTION.FIELD=VALUE`` applied in order (checked as a scenario
-    file's parameters are: types, bounds, cross-field relations)."""
+    file's parameters are: types, bounds, cross-field relations).
+
+    Raises:
+        OverrideError: a bad override, or one of a scenario section (``crowd_model``), which
+            only :func:`configure_scenario` applies.
+    """
     for text in overrides:
         section, field, value = parse_override(text)
+        if section in SCENARIO_SECTIONS:
+            raise OverrideError(
+                text, f"{section} is the scenario's, not a parameter: apply it to a scenario"
+            )
         params = _replace(params, section, {field: value}, text)
         try:
             check_values(params)
@@ -195,3 +214,30 @@ def configure_params(
 ) -> Params:
     """The profile, then the overrides, over ``params`` (a scenario's)."""
     return apply_overrides(apply_profile(params, profile), overrides)
+
+
+def configure_scenario(
+    scenario: Scenario, profile: str = "default", overrides: Sequence[str] = ()
+) -> Scenario:
+    """A copy of ``scenario`` with the profile and the overrides applied: those of a scenario
+    section (``crowd_model.kind=orca``) to the scenario, in order, the rest to its parameters
+    (:func:`configure_params`).
+
+    Raises:
+        ConfigError: an unknown profile; OverrideError: a bad override.
+    """
+    own, rest = [], []
+    for text in overrides:
+        (own if parse_override(text)[0] in SCENARIO_SECTIONS else rest).append(text)
+    params = configure_params(scenario.params, profile, rest)
+    changed = {}
+    for text in own:
+        section, field, value = parse_override(text)
+        current = changed.get(section, getattr(scenario, section))
+        new = dc.replace(current, **{field: value})
+        try:
+            check_values(new, section)
+        except ConfigError as e:
+            raise OverrideError(text, f"{e.field} = {e.value!r}: {e.reason}") from None
+        changed[section] = new
+    return dc.replace(scenario, params=params, **changed)

@@ -122,13 +122,20 @@ def test_outputs_are_never_silently_overwritten(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("command", ["run", "plan", "bench"])
-def test_a_bad_override_exits_2_naming_it(command, tmp_path, capsys):
-    args = [command, "scene1", "--set", "gvo.p_th=abc"]
+@pytest.mark.parametrize(
+    "override,message",
+    [
+        ("gvo.p_th=abc", "must be a number"),
+        ("crowd_model.kind=orka", "crowd_model.kind = 'orka': unknown crowd model"),
+    ],
+)
+def test_a_bad_override_exits_2_naming_it(command, override, message, tmp_path, capsys):
+    args = [command, "scene1", "--set", override]
     if command != "plan":
         args += ["--out", str(tmp_path / "out")]
     assert main(args) == 2
     err = capsys.readouterr().err
-    assert "--set gvo.p_th=abc: must be a number" in err and "Traceback" not in err
+    assert f"--set {override}: {message}" in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
 
 

@@ -197,6 +197,24 @@ def test_reactive_people_walk_round_a_robot_they_see(model):
     assert seen > touch and end[0] > 6.5
 
 
+def test_a_crowd_model_override_makes_a_scripted_scenarios_people_react():
+    """``--set crowd_model.kind=orca`` over a scripted scenario (as a bench reruns a suite
+    with reactive people): ground truth, the blind person who walked through the standing
+    robot now keeps off it; ``robot_visible=false`` makes them blind again."""
+    pytest.importorskip("pyrvo")
+    from drake_nav.profiles import configure_scenario
+
+    touch = 0.3 + 0.177
+    scripted = _robot_head_on("scripted", True)
+    seen = configure_scenario(scripted, "default", ["crowd_model.kind=orca"])
+    assert scripted.crowd_model.kind == "scripted"  # the loaded scenario is not changed
+    assert _closest_approach(seen)[0] > touch
+    unseen = configure_scenario(
+        scripted, "default", ["crowd_model.kind=orca", "crowd_model.robot_visible=false"]
+    )
+    assert _closest_approach(unseen)[0] < touch
+
+
 def test_crowd_simulator_system_fix_value():
     """FixValue -> one update: a social-force person at rest, 0.5 s after their start, heads
     for their waypoint (velocity along +x after one 50 ms step: (v0 / tau) dt = 0.1 m/s with

@@ -515,6 +515,75 @@ def test_contact_fallback_never_speeds_up():
     assert d.command[0] <= 1.0 + 1e-9
 
 
+def accelerating_gap(v, w, ped, t_end=2.7, a=PL.a_max):
+    """The least gap between the surfaces of the robot and a walker (x, y, vx, vy) walking
+    straight on, the robot starting at rest at the origin along +x and speeding up at a to
+    the arc (v, w) (forward Euler, 1 ms)."""
+    x = y = th = speed = 0.0
+    gap = np.inf
+    for t in np.arange(0.0, t_end, 0.001):
+        px, py = ped[0] + ped[2] * t, ped[1] + ped[3] * t
+        gap = min(gap, np.hypot(x - px, y - py) - PL.robot_radius - 0.3)
+        speed = min(speed + a * 0.001, v)
+        x, y = x + speed * np.cos(th) * 0.001, y + speed * np.sin(th) * 0.001
+        th += (w * speed / v if v > 0 else w) * 0.001
+    return gap
+
+
+def test_hit_escape_leaves_the_line_of_a_walker_who_would_walk_into_the_standing_robot():
+    """A robot at rest; a walker 1.6 m to its left walks at 1 m/s straight at it. No action
+    keeps person_margin; standing still, the walker reaches it (the physics, independent of
+    the GVO). Without ``hit_escape`` the paper's longest-lasting action is taken, a tight arc
+    that curls back into the walker; with it the robot drives off an arc that, speeding up at
+    a_max from rest, never touches them."""
+    ped = (0.0, 1.6, 0.0, -1.0)
+    tracks = person(*ped, sp=0.1, sv=0.14)
+    assert np.hypot(ped[0], ped[1] + ped[3] * 1.5) < PL.robot_radius + 0.3  # standing: hit
+    args = dict(velocity=np.zeros(2), acceleration_window=GP.acceleration_window)
+    u_star = np.array([0.8, 0.0])
+    off = gvo_decide(ORIGIN, u_star, np.zeros((0, 2)), *tracks, GP, PL, **args)
+    assert not GP.hit_escape and not off.accepted.any() and "longest" in off.reason
+    assert accelerating_gap(*off.command, ped) < 0.0  # that arc curls back into the walker
+    on = gvo_decide(
+        ORIGIN, u_star, np.zeros((0, 2)), *tracks, dc.replace(GP, hit_escape=True), PL, **args
+    )
+    assert on.mode == "avoid" and "standing here a person reaches the robot" in on.reason
+    v, w = on.command
+    assert v > 0.3
+    assert accelerating_gap(v, w, ped) > 0.0
+
+
+def test_hit_escape_never_goes_faster_than_now_or_than_asked():
+    """The same walker with the follower asking 0.5 m/s of a robot at rest: the arcs that
+    keep off the walker are faster (0.8 m/s), so the escape takes none of them; the paper's
+    choice stands."""
+    ped = (0.0, 1.6, 0.0, -1.0)
+    tracks = person(*ped, sp=0.1, sv=0.14)
+    args = dict(velocity=np.zeros(2), acceleration_window=GP.acceleration_window)
+    on = dc.replace(GP, hit_escape=True)
+    fast = gvo_decide(ORIGIN, np.array([0.8, 0.0]), np.zeros((0, 2)), *tracks, on, PL, **args)
+    assert "standing here" in fast.reason and fast.command[0] > 0.5
+    slow = gvo_decide(ORIGIN, np.array([0.5, 0.0]), np.zeros((0, 2)), *tracks, on, PL, **args)
+    assert "standing here" not in slow.reason
+    off = gvo_decide(ORIGIN, np.array([0.5, 0.0]), np.zeros((0, 2)), *tracks, GP, PL, **args)
+    np.testing.assert_array_equal(slow.command, off.command)
+
+
+def test_hit_escape_keeps_the_paper_choice_where_standing_is_safe():
+    """A walker crossing 1 m ahead of the robot (at 0.8 m/s) would pass a robot standing
+    here: the choice is the same with or without ``hit_escape``."""
+    tracks = person(1.0, 0.8, 0.0, -1.0, sp=0.1, sv=0.14)
+    args = dict(velocity=np.array([0.8, 0.0]), acceleration_window=GP.acceleration_window)
+    u_star = np.array([0.8, 0.0])
+    off = gvo_decide(ORIGIN, u_star, np.zeros((0, 2)), *tracks, GP, PL, **args)
+    on = gvo_decide(
+        ORIGIN, u_star, np.zeros((0, 2)), *tracks, dc.replace(GP, hit_escape=True), PL, **args
+    )
+    assert not off.accepted.any()  # the fallbacks' case
+    np.testing.assert_array_equal(on.command, off.command)
+    assert (on.mode, on.reason) == (off.mode, off.reason)
+
+
 #: Six walkers [x, y, vx, vy] closing in on a robot at the origin from every side.
 SIX_WALKERS = np.array(
     [

@@ -12,6 +12,7 @@ from drake_nav.profiles import (
     apply_overrides,
     apply_profile,
     configure_params,
+    configure_scenario,
     parse_override,
 )
 from drake_nav.validation import ConfigError
@@ -27,6 +28,7 @@ ADDITIONS_OFF = {
         "trailing_reach": False,
         "brake_aware_fallback": False,
         "contact_fallback": False,
+        "hit_escape": False,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,
@@ -151,3 +153,47 @@ def test_overrides_apply_after_the_profile_and_in_order():
 def test_an_unknown_profile_is_refused():
     with pytest.raises(ConfigError, match="--profile = 'papers': must be one of default, paper"):
         apply_profile(Params(), "papers")
+
+
+def _scripted_scenario():
+    from drake_nav import scenario_from_string
+
+    return scenario_from_string(
+        "world: {bounds: [0, 0, 6, 6]}\nrobot: {start: [1, 1, 0], goal: [5, 5]}\n"
+        "pedestrians: [{waypoints: [[1, 5], [5, 5]], speed: 1.0}]\n"
+    )
+
+
+def test_crowd_model_overrides_set_the_scenarios_people_and_the_rest_its_parameters():
+    s = _scripted_scenario()
+    dut = configure_scenario(
+        s, "paper", ["crowd_model.kind=social_force", "gvo.p_th=0.3", "crowd_model.rate_hz=40"]
+    )
+    assert (dut.crowd_model.kind, dut.crowd_model.rate_hz) == ("social_force", 40.0)
+    assert dut.crowd_model.robot_visible  # untouched fields keep the scenario's values
+    assert math.isclose(dut.params.gvo.p_th, 0.3) and not dut.params.gvo.turn_away
+    assert s.crowd_model.kind == "scripted" and s.params.gvo.turn_away  # the original as loaded
+    assert parse_override("crowd_model.robot_visible=false") == (
+        "crowd_model",
+        "robot_visible",
+        False,
+    )
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("crowd_model.kind=rvo", "crowd_model.kind = 'rvo': unknown crowd model"),
+        ("crowd_model.rate_hz=500", "crowd_model.rate_hz = 500.0: must be <= 100"),
+        ("crowd_model.robot_visible=yes", "must be true or false"),
+        ("crowd_model.speed=1", "unknown field 'speed' of crowd_model"),
+    ],
+)
+def test_bad_crowd_model_overrides_name_the_override(text, message):
+    with pytest.raises(OverrideError, match=f"--set {text}: .*" + message.replace("(", r"\(")):
+        configure_scenario(_scripted_scenario(), "default", [text])
+
+
+def test_a_crowd_model_override_is_not_a_parameter():
+    with pytest.raises(OverrideError, match="crowd_model is the scenario's, not a parameter"):
+        configure_params(Params(), "default", ["crowd_model.kind=orca"])

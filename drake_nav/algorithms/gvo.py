@@ -29,7 +29,8 @@ profile, :mod:`drake_nav.profiles`), acting in the evaluation: the acceleration 
 box sampled), the escape from inside the static margin (``escape_speed``: a fan of slow arcs,
 and turns in place away from one-sided obstacles), ``person_margin``, the time headways and
 the trailing reach (:func:`trailing_reach`); and after the paper's choice, in the order of
-:data:`FALLBACKS`: :func:`turn_away`, :func:`brake_aware_fallback`, :func:`contact_fallback`.
+:data:`FALLBACKS`: :func:`turn_away`, :func:`brake_aware_fallback`, :func:`contact_fallback`,
+:func:`hit_escape`.
 The system (:class:`drake_nav.systems.gvo.GVOSelector`) adds the static map's cells
 (``static_map``), the stale-perception stop (``stale_stop``) and the shrunk static range
 along a planned path (``path_static_range``).
@@ -51,6 +52,7 @@ from drake_nav.algorithms.gvo_fallbacks import (
     FALLBACKS,
     brake_aware_fallback,
     contact_fallback,
+    hit_escape,
     turn_away,
 )
 from drake_nav.algorithms.gvo_people import (
@@ -92,6 +94,7 @@ __all__ = [
     "first_violation",
     "free_standing",
     "gvo_decide",
+    "hit_escape",
     "paper_choice",
     "person_density",
     "person_mahalanobis2",
