@@ -73,6 +73,8 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),
     "with_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=true",)),
     "with_hit_escape": ("default", ("gvo.hit_escape=true",)),
+    # not an addition: the tracker's process noise calibrated on the development rooms
+    "accel_noise_0.9": ("default", ("tracker.accel_noise_std=0.9",)),
 }
 
 #: The rows whose addition showed no benefit outside its interval (seeds 20-39, docs/gvo.md).

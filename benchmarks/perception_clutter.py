@@ -16,7 +16,8 @@ then scores each episode's tracks against the simulator's truth
 - recall: (person, scan) pairs where the person walks, the lidar sees them (>= 3 beams, within
   8 m) and has for 0.5 s, with a moving track within 0.5 m (target >= 95%);
 - position and velocity RMSE of those tracks (targets <= 0.10 m, <= 0.20 m/s) and the share of
-  their errors inside the 68% / 95% ellipses (targets 60-76%, >= 90%);
+  their errors inside the 68% / 95% ellipses (targets 60-76%, >= 90%), and the velocity
+  errors' inside the velocity covariance's (no target; what the GVO's t^2 Sigma_v grows from);
 - clusterer + tracker ms per scan (median of the per-episode p50 sums; target <= 3 ms), and
   the episode's outcome and time to goal.
 """
@@ -43,10 +44,13 @@ def _pool(scores):
     pos = np.concatenate([s.position_sq_errors for s in scores]) if scores else np.zeros(0)
     vel = np.concatenate([s.velocity_sq_errors for s in scores]) if scores else np.zeros(0)
     d2 = np.concatenate([s.mahalanobis_d2 for s in scores]) if scores else np.zeros(0)
+    d2v = np.concatenate([s.velocity_mahalanobis_d2 for s in scores]) if scores else np.zeros(0)
     out["pos_rmse"] = float(np.sqrt(pos.mean())) if len(pos) else float("nan")
     out["vel_rmse"] = float(np.sqrt(vel.mean())) if len(vel) else float("nan")
     out["cov68"] = float(np.mean(d2 <= D2_68)) if len(d2) else float("nan")
     out["cov95"] = float(np.mean(d2 <= D2_95)) if len(d2) else float("nan")
+    out["vcov68"] = float(np.mean(d2v <= D2_68)) if len(d2v) else float("nan")
+    out["vcov95"] = float(np.mean(d2v <= D2_95)) if len(d2v) else float("nan")
     out["ms"] = float(np.median([s.ms_per_scan for s in scores])) if scores else float("nan")
     return out
 
@@ -60,7 +64,8 @@ def _line(name, pooled, extra=""):
     return (
         f"| {name} | {_pct(p['phantom'], p['moving'])} | {_pct(p['recalled'], p['visible'])} "
         f"| {p['pos_rmse']:.3f} | {p['vel_rmse']:.3f} | {100 * p['cov68']:.0f}% "
-        f"| {100 * p['cov95']:.0f}% | {p['ms']:.2f} |{extra}"
+        f"| {100 * p['cov95']:.0f}% | {100 * p['vcov68']:.0f}% / {100 * p['vcov95']:.0f}% "
+        f"| {p['ms']:.2f} |{extra}"
     )
 
 
@@ -78,12 +83,12 @@ def report(out: Path) -> None:
         groups.setdefault((kind, method), []).append((scen, seed, row, score_episode_dir(run)))
     head = (
         "| scenario | phantom rate | recall | pos RMSE (m) | vel RMSE (m/s) | in 68% | in 95% "
-        "| ms/scan |"
+        "| velocity in 68% / 95% | ms/scan |"
     )
     for (kind, method), items in groups.items():
         print(f"\n### {kind}, {method}: {len(items)} episodes\n")
         print(head + " outcome | time (s) |")
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
         for scen, seed, row, s in items:
             ttg = f"{row['time_to_goal']:.1f}" if row["time_to_goal"] is not None else "-"
             name = scen if kind == "rooms" else f"{scen} {seed}"

@@ -242,6 +242,7 @@ class EpisodePerception:
     velocity_sq_errors: list  # (m/s)^2
     mahalanobis_d2: list  # position error d^2 under the track's position covariance
     ms_per_scan: float  # clusterer p50 + tracker p50 (ms), from result.json
+    velocity_mahalanobis_d2: list = dc.field(default_factory=list)  # ... velocity's, likewise
 
     @property
     def phantom_rate(self) -> float:
@@ -265,6 +266,18 @@ def _true_velocities(t: np.ndarray, xy: np.ndarray, window: float = 0.1) -> np.n
     return v
 
 
+def _at(t: np.ndarray, values: np.ndarray, ts: float) -> np.ndarray:
+    """``values`` (T, ...) logged at times ``t`` (T,), linearly interpolated at ``ts`` (held at
+    the ends): the truth at a scan's own time, not at the next logged step."""
+    i = int(np.searchsorted(t, ts))
+    if i <= 0:
+        return values[0]
+    if i >= len(t):
+        return values[-1]
+    w = (ts - t[i - 1]) / (t[i] - t[i - 1])
+    return (1.0 - w) * values[i - 1] + w * values[i]
+
+
 def score_episode_dir(
     run_dir,
     *,
@@ -283,7 +296,9 @@ def score_episode_dir(
     occluded) within ``view_range``; *walking* when their true speed exceeds
     ``walking_speed``. Recall counts the (person, scan) pairs where the person was walking and
     had been in view for ``settle`` s without a break, and a moving track lay within
-    ``match_radius`` of them; the nearest such track gives the errors.
+    ``match_radius`` of them; the nearest such track gives the errors. The truth (logged at
+    100 Hz) is interpolated at each scan's time: a person at 1 m/s moves up to 1 cm between
+    logged steps, as much as a track's position std.
 
     Raises:
         ConfigError: no scans.npz in the directory, or a file that is not an episode's.
@@ -315,10 +330,11 @@ def score_episode_dir(
     out = EpisodePerception(0, 0, 0, 0, [], [], [], float(ms))
     seen_since = np.full(n_ped, np.nan)
     for s, ts in enumerate(scan_t):
-        i = min(int(np.searchsorted(t, ts - 1e-9)), len(t) - 1)
-        people, speeds = xy[i], np.linalg.norm(vel[i], axis=1)
+        people, v_true = _at(t, xy, ts), _at(t, vel, ts)
+        speeds = np.linalg.norm(v_true, axis=1)
         hits = np.array([(labels[s] == p + 1).sum() for p in range(n_ped)])
-        near = np.linalg.norm(people - robot[i], axis=1) <= view_range if n_ped else hits > 0
+        here = _at(t, robot, ts)
+        near = np.linalg.norm(people - here, axis=1) <= view_range if n_ped else hits > 0
         visible = (hits >= min_beams) & near
         seen_since = np.where(visible, np.where(np.isnan(seen_since), ts, seen_since), np.nan)
         rows = np.zeros(0, int)
@@ -343,9 +359,11 @@ def score_episode_dir(
             out.recalled_scans += 1
             r = rows[j]
             err = pos[j] - people[p]
-            dv = np.array([tk["vx"][r], tk["vy"][r]]) - vel[i, p]
+            dv = np.array([tk["vx"][r], tk["vy"][r]]) - v_true[p]
             cov = np.array([[tk["c00"][r], tk["c01"][r]], [tk["c10"][r], tk["c11"][r]]])
+            cov_v = np.array([[tk["c22"][r], tk["c23"][r]], [tk["c32"][r], tk["c33"][r]]])
             out.position_sq_errors.append(float(err @ err))
             out.velocity_sq_errors.append(float(dv @ dv))
             out.mahalanobis_d2.append(float(err @ np.linalg.solve(cov, err)))
+            out.velocity_mahalanobis_d2.append(float(dv @ np.linalg.solve(cov_v, dv)))
     return out

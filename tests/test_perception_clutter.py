@@ -48,9 +48,10 @@ def test_rooms_are_valid_reachable_and_their_walkers_clear_the_obstacles(seed, t
     assert plan_on_scenario(s, seed=0).status == "ok"
 
 
-def _write_run(d, tracks, labels_from=0.0, hits=5):
+def _write_run(d, tracks, labels_from=0.0, hits=5, scan_period=0.1):
     """An episode directory by hand: the person walks +x at 1 m/s from (1.0, 2.5) over 2 s,
-    the robot stands at (0.6, 1.5); scans every 0.1 s see the person from ``labels_from``."""
+    the robot stands at (0.6, 1.5); scans every ``scan_period`` s see the person from
+    ``labels_from``."""
     d.mkdir()
     (d / "scenario.yaml").write_text(SMALL)
     result = {"scenario": "small", "method": "gvo", "seed": 0, "outcome": "timeout"}
@@ -69,7 +70,7 @@ def _write_run(d, tracks, labels_from=0.0, hits=5):
         for row in tracks:
             w.writerow(row)
     (d / "paths.csv").write_text("plan,t,x,y,source\n")
-    scan_t = np.round(np.arange(0, 2.001, 0.1), 6)
+    scan_t = np.round(np.arange(0, 2.001, scan_period), 6)
     labels = np.full((len(scan_t), 20), 0, np.int16)
     labels[scan_t >= labels_from - 1e-9, :hits] = 1
     np.savez(d / "scans.npz", t=scan_t, ranges=np.ones_like(labels, float), labels=labels)
@@ -95,6 +96,23 @@ def test_score_counts_phantoms_recall_and_errors(tmp_path):
     assert np.sqrt(np.mean(s.velocity_sq_errors)) == pytest.approx(0.0, abs=1e-6)
     assert s.mahalanobis_d2 == pytest.approx([1.0] * 16, abs=1e-6)  # 0.1^2 / 0.01
     assert s.ms_per_scan == pytest.approx(2.0)
+
+
+def test_the_truth_is_taken_at_the_scan_time_between_logged_steps(tmp_path):
+    # Scans at 15 Hz fall between the 100 Hz log's steps; a track exactly on the person at the
+    # scan's time (1 mm std) has no error, where the next logged step is up to 10 mm ahead.
+    scans = np.round(np.arange(0, 2.001, 1 / 15), 6)
+    tracks = [_track(t, 1, 1.0 + t, 2.5, 1.0, 0.0, 1e-6) for t in scans if t >= 0.5]
+    _write_run(tmp_path / "run", tracks, scan_period=1 / 15)
+    s = score_episode_dir(tmp_path / "run")
+    assert s.recalled_scans == len(tracks) == 23
+    assert max(s.position_sq_errors) == pytest.approx(0.0, abs=1e-12)
+    assert max(s.mahalanobis_d2) == pytest.approx(0.0, abs=1e-6)
+    # The velocity's own d^2 under its covariance (0.04 (m/s)^2): 0.1 m/s off is 0.25.
+    tracks = [_track(t, 1, 1.0 + t, 2.5, 1.1, 0.0, 1e-6) for t in scans if t >= 0.5]
+    _write_run(tmp_path / "fast", tracks, scan_period=1 / 15)
+    s = score_episode_dir(tmp_path / "fast")
+    assert s.velocity_mahalanobis_d2 == pytest.approx([0.25] * 23, abs=1e-6)
 
 
 def test_a_person_comes_into_view_and_recall_waits_for_the_settle_time(tmp_path):
