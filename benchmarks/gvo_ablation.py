@@ -77,6 +77,10 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "accel_noise_0.9": ("default", ("tracker.accel_noise_std=0.9",)),
 }
 
+#: Rows that restore the paper where the default departs from it (the departure is the addition:
+#: the default's GVO considers static obstacles over its full range along a planned path too).
+PAPER_RESTORED = ("with_path_static_range",)
+
 #: The rows whose addition showed no benefit outside its interval (seeds 20-39, docs/gvo.md).
 UNPROVEN = (
     "no_turn_away",

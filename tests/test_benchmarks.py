@@ -164,3 +164,168 @@ def test_the_committed_ablation_rows_are_whole_and_reported():
         wins = sum(r["outcome"] == "success" for r in rows)
         variant, suite = path.parent.parent.name, path.parent.name
         assert f"| {suite} | {variant} | gvo_rrt | {len(rows)} | {wins}/{len(rows)} (" in table
+
+
+def _fake_episode(job, runs_dir):
+    """A stand-in for an episode: with the tracker's maneuver model off the robot drives into
+    a person at 0.5 m/s in every episode; with the static map off it fails one seed in two
+    (success 50 points below); any other switch changes nothing."""
+    from drake_nav.results_file import RESULT_COLUMNS
+
+    row = dict.fromkeys(RESULT_COLUMNS)
+    row.update(scenario=job.scenario, method=job.method, profile=job.profile, seed=job.seed)
+    row.update(outcome="success", time_to_goal=10.0, impact_speed=None, sim_time_s=10.0)
+    row.update(wall_time_s=0.0)
+    row.update(error="", sweep=job.sweep)
+    if "tracker.maneuver=false" in job.overrides:
+        row.update(outcome="collision", time_to_goal=None, impact_speed=0.5)
+    elif "gvo.static_map=false" in job.overrides and job.seed % 2:
+        row.update(outcome="timeout", time_to_goal=None)
+    return row
+
+
+def _no_episode(job, runs_dir):
+    raise AssertionError(f"ran {job.key} again")
+
+
+def test_backward_elimination_keeps_what_is_measurably_needed_and_resumes(tmp_path, capsys):
+    """Four candidates on the paper suite (4 scenarios x 6 seeds): the maneuver model's removal
+    collides in every episode and the static map's fails half of them (both kept, outside their
+    intervals); the turn away and the stale stop change nothing (both off, and the final stack
+    has both off). A second call runs no episode and reports the same decisions; --steps
+    stops after that many new steps."""
+    import backward_elimination as be
+
+    cands = "no_tracker_maneuver,no_turn_away,no_static_map,no_stale_stop"
+    argv = ["--out", str(tmp_path / "e"), "--suites", "paper", "--first-seed", "3", "--runs",
+            "6", "--jobs", "1", "--quiet", "--candidates", cands,
+            "--set", "tracker.accel_noise_std=0.9"]  # fmt: skip
+    assert be.main(argv, runner=_fake_episode) == 0
+    record = json.loads((tmp_path / "e" / "elimination.json").read_text())
+    assert record["kept"] == ["no_tracker_maneuver", "no_static_map"]
+    assert record["off"] == ["no_turn_away", "no_stale_stop"]
+    assert record["final_overrides"] == [
+        "tracker.accel_noise_std=0.9", "gvo.turn_away=false", "gvo.stale_stop=false"
+    ]  # fmt: skip
+    maneuver = record["steps"][0]["diffs"]["paper"]
+    assert maneuver["episodes"] == 24 and maneuver["fast"] == [24, 0]
+    assert maneuver["d_fast"] == [1.0, 1.0, 1.0]
+    static = record["steps"][2]["diffs"]["paper"]
+    assert static["success"] == [12, 24] and static["d_success"][0] == pytest.approx(-0.5)
+    assert static["d_success"][2] < 0
+    first = capsys.readouterr().out
+    assert "| 1 | no_tracker_maneuver | paper | 24 | 0 / 24 | 24 / 0 |" in first
+    assert "off: no_turn_away, no_stale_stop; kept: no_tracker_maneuver, no_static_map" in first
+    assert be.main(argv, runner=_no_episode) == 0  # resumed: every step complete
+    assert capsys.readouterr().out == first
+    # A new elimination limited to one step: the base and one candidate only.
+    limited = ["--out", str(tmp_path / "f"), *argv[2:], "--steps", "1"]
+    assert be.main(limited, runner=_fake_episode) == 0
+    record = json.loads((tmp_path / "f" / "elimination.json").read_text())
+    assert [s["candidate"] for s in record["steps"]] == ["no_tracker_maneuver"]
+    assert not (tmp_path / "f" / "02_no_turn_away").exists()
+
+
+def test_backward_elimination_refuses_bad_candidates(tmp_path, capsys):
+    import backward_elimination as be
+
+    with pytest.raises(SystemExit):
+        be.main(["--out", str(tmp_path), "--candidates", "no_such_thing"])
+    assert "paper-restoring row of gvo_ablation: no_such_thing" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        be.main(["--out", str(tmp_path), "--candidates", "with_overtake"])
+    assert "with_overtake" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        be.main(["--out", str(tmp_path), "--candidates", "no_escape,no_escape"])
+    assert "named twice" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        be.main(["--out", str(tmp_path), "--set", "gvo.p_th=abc", "--suites", "paper"])
+    assert "gvo.p_th=abc: must be a number" in capsys.readouterr().err
+    assert not (tmp_path / "base" / "paper" / "results.csv").exists()
+
+
+def test_backward_elimination_candidates_are_ablation_rows_once_each():
+    import backward_elimination as be
+
+    assert len(set(be.CANDIDATES)) == len(be.CANDIDATES)
+    assert all(c in gvo_ablation.VARIANTS for c in be.CANDIDATES)
+    assert all(c.startswith("no_") or c in gvo_ablation.PAPER_RESTORED for c in be.CANDIDATES)
+    # measured outside their intervals where their failures live: never candidates
+    proven = {"no_person_margin", "no_person_escape", "no_free_space_evidence"}
+    proven |= {"no_bounded_clearing", "no_pose_uncertainty"}
+    assert proven <= set(gvo_ablation.VARIANTS) and proven.isdisjoint(be.CANDIDATES)
+
+
+def _perception_counts(phantoms, moving=100, recalled=90, visible=100, d2=(1.0, 3.0, 9.0)):
+    import perception_switch as ps
+
+    class Score:  # the fields of perception_eval.EpisodePerception that are counted
+        phantom_track_scans, moving_track_scans = phantoms, moving
+        recalled_scans, visible_scans = recalled, visible
+        mahalanobis_d2 = np.array(d2)
+
+    return ps.counts(Score())
+
+
+def test_perception_switch_pools_counts_and_pairs_seeds():
+    """Pooled ratios, not means of per-episode ratios; the same episodes differ by exactly 0;
+    a switch whose removal adds phantoms in every seed has an interval above 0."""
+    import perception_switch as ps
+
+    e = _perception_counts(5, moving=50)
+    assert e["phantom rate"] == (5, 50) and e["in 68%"] == (1, 3) and e["in 95%"] == (2, 3)
+    on = {s: _perception_counts(s, moving=10 * (s + 1)) for s in range(10)}
+    # 45 phantoms of 550 moving track-scans, not the mean of 0/10, 1/20, ...
+    assert ps.pooled(list(on.values()), "phantom rate") == pytest.approx(45 / 550)
+    assert ps.paired_rate_difference(on, on, "phantom rate") == (0.0, 0.0, 0.0)
+    off = {s: _perception_counts(s + 20, moving=10 * (s + 1) + 20) for s in range(10)}
+    d, lo, hi = ps.paired_rate_difference(on, off, "phantom rate")
+    assert d == pytest.approx(245 / 750 - 45 / 550) and 0 < lo < d < hi
+    text = ps.report(on, off, "s, x.y on / off")
+    assert "| phantom rate | 8.2% | 32.7% | +24.5 (" in text and text.count("**") == 1
+    assert "0: 0 / 20, 1: 1 / 21" in text
+
+
+def test_perception_switch_refuses_a_directory_without_runs(tmp_path, capsys):
+    import perception_switch as ps
+
+    with pytest.raises(SystemExit):
+        ps.main(["head_on", "clusterer.bounded_clearing", "--out", str(tmp_path), "--report"])
+    assert "no on/runs/" in capsys.readouterr().err
+
+
+def test_the_committed_elimination_is_what_its_rows_say(capsys):
+    """docs/elimination/: every step's rows cover the base's (scenario, seed) pairs, and its
+    decisions, read again from those rows, are the ones elimination.json records."""
+    import csv
+
+    import backward_elimination as be
+
+    root = Path(__file__).resolve().parents[1] / "docs" / "elimination"
+    record = json.loads((root / "elimination.json").read_text())
+    base = {}
+    for suite in record["suites"]:
+        with (root / "base" / suite / "results.csv").open(newline="") as f:
+            base[suite] = {(r["scenario"], int(r["seed"])) for r in csv.DictReader(f)}
+        seeds = {s for _, s in base[suite]}
+        assert seeds == set(range(record["first_seed"], record["first_seed"] + record["runs"]))
+    assert record["steps"], "no step committed"
+    argv = ["--out", str(root), "--report", "--first-seed", str(record["first_seed"])]
+    argv += ["--runs", str(record["runs"]), "--suites", ",".join(record["suites"])]
+    for o in record["base_overrides"]:
+        argv += ["--set", o]
+    assert be.main(argv) == 0
+    table = capsys.readouterr().out
+    for step in record["steps"]:
+        for suite in record["suites"]:
+            path = root / f"{step['step']:02d}_{step['candidate']}" / suite / "results.csv"
+            with path.open(newline="") as f:
+                assert {(r["scenario"], int(r["seed"])) for r in csv.DictReader(f)} == base[suite]
+            d = step["diffs"][suite]
+            assert (
+                f"| {step['step']} | {step['candidate']} | {suite} | {d['episodes']} "
+                f"| {d['success'][0]} / {d['success'][1]} | {d['fast'][0]} / {d['fast'][1]} "
+                f"| {be._pp(d['d_success'])} | {be._pp(d['d_fast'])} | {step['decision']} |"
+            ) in table
+        assert step["decision"] == ("kept" if step["candidate"] in record["kept"] else "off")
+    assert f"off: {', '.join(record['off']) or 'none'};" in table
