@@ -362,6 +362,52 @@ class StaticFootprints:
         self.box_time = np.array([t for _, t in boxes])
         self.cyl_centre = np.array([c.center for c in w.cylinders], float).reshape(-1, 2)
         self.cyl_radius = np.array([c.radius for c in w.cylinders], float)
+        # The same footprints as Python floats, for distance_at (one point, no array).
+        self._box_rows = [
+            (
+                float(b.center[0]),
+                float(b.center[1]),
+                math.cos(b.yaw),
+                math.sin(b.yaw),
+                float(b.size[0]) / 2,
+                float(b.size[1]) / 2,
+                t,
+            )
+            for b, t in boxes
+        ]
+        self._cyl_rows = [
+            (float(c.center[0]), float(c.center[1]), float(c.radius)) for c in w.cylinders
+        ]
+
+    def distance_at(self, x: float, y: float, t: float | None = None) -> float:
+        """:meth:`distance` of the one point (x, y), to the last bit, without arrays: the same
+        operations in the same order on Python floats (``np.hypot`` where a box's corner is
+        nearest, which ``math.hypot`` does not always round alike)."""
+        best = math.inf
+        if self.bounds is not None:
+            x0, y0, x1, y1 = self.bounds
+            best = min(x - x0, x1 - x, y - y0, y1 - y)
+        boxes = math.inf
+        for cx, cy, c, s_, hx, hy, appears in self._box_rows:
+            if (appears != -math.inf) if t is None else (appears > t):
+                continue
+            dx, dy = x - cx, y - cy
+            qx = abs(c * dx + s_ * dy) - hx
+            qy = abs(-s_ * dx + c * dy) - hy
+            if qx > 0.0 and qy > 0.0:
+                d = float(np.hypot(qx, qy))
+            else:
+                d = (qx if qx > 0.0 else 0.0) + (qy if qy > 0.0 else 0.0)
+                d += min(qx if qx > qy else qy, 0.0)
+            if d < boxes:
+                boxes = d
+        best = min(best, boxes)
+        for cx, cy, r in self._cyl_rows:
+            dx, dy = x - cx, y - cy
+            d = math.sqrt(dx * dx + dy * dy) - r
+            if d < best:
+                best = d
+        return best
 
     def distance(self, points: np.ndarray, t: float | None = None) -> np.ndarray:
         """:func:`static_distance` of the scenario these footprints were built from."""

@@ -135,3 +135,49 @@ def test_one_definition_of_the_metrics_feeds_results_and_summary():
     assert set(MONITOR_METRICS) <= set(metrics_from_state(x))
     assert [c for c in RESULT_COLUMNS if c in EPISODE_METRICS] == list(EPISODE_METRICS)
     assert {metric for metric, _stat, _over in STATISTICS} <= {*EPISODE_METRICS, *RESULT_COLUMNS}
+
+
+FOOTPRINTS = """
+world:
+  bounds: [0.0, 0.0, 10.0, 6.0]
+  boxes: [{center: [5.0, 3.0], size: [2.0, 1.0]}, {center: [8.0, 1.5], size: [1.0, 1.0], yaw: 0.5}]
+  cylinders: [{center: [2.0, 4.5], radius: 0.5}]
+robot: {start: [1.0, 1.0, 0.0], goal: [9.0, 5.0]}
+faults:
+  appearing_boxes: [{center: [2.0, 1.5], size: [0.4, 0.4], time: 3.0}]
+"""
+
+
+def test_the_footprints_of_one_point_are_its_distances_worked_out_by_hand():
+    from drake_nav.scenario import StaticFootprints
+
+    dut = StaticFootprints(scenario_from_string(FOOTPRINTS))
+    assert dut.distance_at(7.0, 3.0) == pytest.approx(1.0)  # off the box's east face
+    assert dut.distance_at(7.0, 4.5) == pytest.approx(math.hypot(1.0, 1.0))  # off its corner
+    assert dut.distance_at(5.0, 3.0) == pytest.approx(-0.5)  # its centre: half its height in
+    assert dut.distance_at(2.0, 3.6) == pytest.approx(0.4)  # below the cylinder
+    assert dut.distance_at(0.3, 5.0) == pytest.approx(0.3)  # by the west wall
+    assert dut.distance_at(-0.5, 2.0) == pytest.approx(-0.5)  # outside the walls
+    # The fault box counts from its time, and with no time only the fixed boxes do.
+    assert dut.distance_at(2.0, 1.0, 2.9) == pytest.approx(1.0)  # the south wall
+    assert dut.distance_at(2.0, 1.0, 3.0) == pytest.approx(0.3)
+    assert dut.distance_at(2.0, 1.0) == pytest.approx(1.0)
+
+
+def test_the_footprints_of_one_point_equal_the_array_distance_to_the_last_bit():
+    """The monitor's distance (one point per step) and the array distance used everywhere
+    else must agree exactly: the same episode gives the same metrics either way."""
+    from drake_nav.rooms import random_room
+    from drake_nav.scenario import StaticFootprints
+
+    rng = np.random.default_rng(7)
+    for scenario in [scenario_from_string(FOOTPRINTS)] + [
+        scenario_from_string(random_room(seed)) for seed in range(4)
+    ]:
+        dut = StaticFootprints(scenario)
+        x0, y0, x1, y1 = scenario.world.bounds
+        points = rng.uniform([x0 - 1, y0 - 1], [x1 + 1, y1 + 1], (2000, 2))
+        for t in (None, 0.0, 3.0, 50.0):
+            expected = dut.distance(points, t)
+            got = np.array([dut.distance_at(x, y, t) for x, y in points.tolist()])
+            np.testing.assert_array_equal(got, expected)

@@ -1,6 +1,7 @@
 """The navigation diagram, EpisodeMonitor, episodes and `drake-nav run`."""
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -89,6 +90,33 @@ def test_monitor_system_catches_a_collision_and_a_success():
         if outcome == "collision":
             assert m["impact_speed"] == pytest.approx(robot[3])
     assert OUTCOMES[0] == "running"
+
+
+def test_monitor_system_measures_clearances_and_path_by_hand():
+    s = scenario_from_string(
+        "world: {bounds: [0, 0, 6, 6], cylinders: [{center: [4, 1], radius: 0.5}]}\n"
+        "robot: {start: [1, 1, 0], goal: [5, 5]}\n"
+        "pedestrians: [{waypoints: [[3, 3]], speed: 1.0, radius: 0.3},"
+        " {waypoints: [[1, 5]], speed: 1.0, radius: 0.25}]\n"
+    )
+    r = s.params.platform.robot_radius
+    dut = EpisodeMonitor(s, 0.01)
+    context = dut.CreateDefaultContext()
+    peds = dut.GetInputPort("pedestrian_states")
+    peds.FixValue(context, np.array([3.0, 3.0, 0, 0, 1.0, 5.0, 0, 0]))
+    robot = dut.GetInputPort("robot_state")
+    for pose in ([1.0, 1.0, 0.0, 0.2, 0.1], [2.0, 1.0, 0.0, 0.2, 0.3]):  # 1 m east
+        robot.FixValue(context, np.array(pose))
+        context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
+    m = metrics_from_state(dut.GetOutputPort("metrics").Eval(context))
+    assert m["outcome"] == "running"
+    assert m["path_length"] == pytest.approx(1.0)
+    # At (2, 1): the cylinder's surface 1.5 m east, the south wall 1 m; at (1, 1) both walls
+    # are 1 m away.
+    assert m["min_static_clearance"] == pytest.approx(1.0 - r)
+    # The first person, sqrt(5) m from (2, 1), is the nearer (the second is 4 m from (1, 1)).
+    assert m["min_pedestrian_distance"] == pytest.approx(math.sqrt(5.0) - r - 0.3)
+    assert m["mean_abs_dw_dt"] == pytest.approx(0.2 / 0.01)
 
 
 def test_a_person_from_behind_collides_and_is_caught():

@@ -1,5 +1,7 @@
 """EpisodeMonitor: outcome and metrics of an episode, from ground truth only."""
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
@@ -70,9 +72,12 @@ class EpisodeMonitor(LeafSystem):
         self._footprints = StaticFootprints(scenario)
         self._period = period
         self._radius = scenario.params.platform.robot_radius
-        self._ped_radii = np.array([p.radius for p in scenario.pedestrians], float)
-        self.DeclareVectorInputPort("robot_state", 5)
-        self.DeclareVectorInputPort("pedestrian_states", 4 * len(scenario.pedestrians))
+        self._goal_tolerance = scenario.robot.goal_tolerance
+        self._ped_radii = [float(p.radius) for p in scenario.pedestrians]
+        self._robot_port = self.DeclareVectorInputPort("robot_state", 5)
+        self._peds_port = self.DeclareVectorInputPort(
+            "pedestrian_states", 4 * len(scenario.pedestrians)
+        )
         x0 = np.zeros(_SIZE)
         x0[_MIN_PED] = x0[_MIN_STATIC] = _BIG
         x0[_LX], x0[_LY] = scenario.robot.start[:2]
@@ -82,34 +87,38 @@ class EpisodeMonitor(LeafSystem):
         self.DeclareStateOutputPort("metrics", self._state)
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
-        x = context.get_discrete_state_vector().value().copy()
+        # Python floats throughout (a few dozen scalar operations at 100 Hz, where numpy's
+        # per-call overhead on arrays of two numbers would cost more than the arithmetic).
+        x = context.get_discrete_state_vector().value().tolist()
         if x[_OUT] != 0:
             return EventStatus.ReachedTermination(self, OUTCOMES[int(x[_OUT])])
         t = context.get_time()
-        robot = self.GetInputPort("robot_state").Eval(context)
-        peds = np.asarray(self.GetInputPort("pedestrian_states").Eval(context)).reshape(-1, 4)
-        p = robot[:2]
-        static = float(self._footprints.distance(p[None], t)[0]) - self._radius
+        robot = self._robot_port.Eval(context).tolist()
+        px, py = robot[0], robot[1]
+        static = self._footprints.distance_at(px, py, t) - self._radius
         x[_MIN_STATIC] = min(x[_MIN_STATIC], static)
-        gap = np.inf
-        if len(peds):
-            gaps = np.linalg.norm(peds[:, :2] - p, axis=1) - self._radius - self._ped_radii
-            gap = float(np.min(gaps))
+        gap = math.inf
+        if self._ped_radii:
+            peds = self._peds_port.Eval(context).tolist()
+            for k, r in enumerate(self._ped_radii):
+                dx, dy = peds[4 * k] - px, peds[4 * k + 1] - py
+                gap = min(gap, math.sqrt(dx * dx + dy * dy) - self._radius - r)
             x[_MIN_PED] = min(x[_MIN_PED], gap)
             if gap < PERSONAL_SPACE:
                 x[_PERSONAL] += self._period
             if gap < DANGER_DISTANCE:
                 x[_DANGER] += 1
         x[_STEPS] += 1
-        x[_LENGTH] += float(np.hypot(p[0] - x[_LX], p[1] - x[_LY]))
-        x[_LX], x[_LY] = p
+        x[_LENGTH] += float(np.hypot(px - x[_LX], py - x[_LY]))
+        x[_LX], x[_LY] = px, py
         if x[_STEPS] > 1:
             x[_SUM_DW] += abs(robot[4] - x[_LAST_W]) / self._period
         x[_LAST_W] = robot[4]
+        goal = self._scenario.goal_at(t)
         if static <= 0.0 or gap <= 0.0:
             x[_OUT], x[_T_OUT] = OUTCOMES.index("collision"), t
             x[_IMPACT] = abs(robot[3])
-        elif np.linalg.norm(p - self._scenario.goal_at(t)) <= self._scenario.robot.goal_tolerance:
+        elif np.linalg.norm([px - goal[0], py - goal[1]]) <= self._goal_tolerance:
             x[_OUT], x[_T_OUT], x[_T_GOAL] = OUTCOMES.index("success"), t, t
         elif t >= self._scenario.time_limit:
             x[_OUT], x[_T_OUT] = OUTCOMES.index("timeout"), t
