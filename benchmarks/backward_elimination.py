@@ -28,7 +28,8 @@ Each step is a ``drake-nav bench`` in ``DIR/<k>_<candidate>/<suite>/`` (``DIR/ba
 the rows every time (the bootstrap is seeded), so an interrupted elimination resumes where it
 stopped. ``--steps N`` runs at most N new steps and stops (a session's budget). The decisions
 go to ``DIR/elimination.json`` (with ``--report``, only to ``--json FILE``) and to a markdown
-table.
+table, which also shows, outside the rule, how many episodes changed, how many outcomes turned
+to or from success and the paired time to goal.
 """
 
 import argparse
@@ -88,13 +89,27 @@ def _won(row: dict) -> bool:
     return row["outcome"] == "success"
 
 
+#: What makes two runs of one (scenario, seed) the same episode, for the count of changed ones.
+SAME_EPISODE = ("outcome", "time_to_goal", "path_length", "min_pedestrian_distance")
+
+
 def compare(variant: dict, base: dict) -> dict:
     """The paired differences variant - base over the (scenario, seed) both hold: success and
-    collisions above 0.1 m/s, each (mean, low, high) as fractions, with the counts."""
+    collisions above 0.1 m/s, each (mean, low, high) as fractions, with the counts; how many
+    episodes changed at all (``SAME_EPISODE``) and how many outcomes turned to or from
+    success; the time to goal (s) over the pairs both succeed in (the decisions use only
+    success and fast collisions)."""
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     success = gvo_ablation.paired_difference(variant, base, _won, rng)
     fast = gvo_ablation.paired_difference(variant, base, gvo_ablation._fast, rng)
     keys = sorted(set(variant) & set(base))
+    both = [k for k in keys if _won(variant[k]) and _won(base[k])]
+    time = gvo_ablation.paired_difference(
+        {k: variant[k] for k in both},
+        {k: base[k] for k in both},
+        lambda r: float(r["time_to_goal"]),
+        np.random.default_rng(BOOTSTRAP_SEED + 1),
+    )
     return {
         "episodes": len(keys),
         "success": [sum(variant[k]["outcome"] == "success" for k in keys),
@@ -103,6 +118,10 @@ def compare(variant: dict, base: dict) -> dict:
                  sum(gvo_ablation._fast(base[k]) for k in keys)],
         "d_success": success,
         "d_fast": fast,
+        "changed": sum(any(variant[k][c] != base[k][c] for c in SAME_EPISODE) for k in keys),
+        "better": sum(_won(variant[k]) and not _won(base[k]) for k in keys),
+        "worse": sum(_won(base[k]) and not _won(variant[k]) for k in keys),
+        "d_time": time,
     }  # fmt: skip
 
 
@@ -196,29 +215,34 @@ def _pp(d) -> str:
     return f"{100 * d[0]:+.1f} ({100 * d[1]:+.1f}, {100 * d[2]:+.1f}){mark}"
 
 
+def _seconds(d) -> str:
+    return "-" if d is None else f"{d[0]:+.2f} ({d[1]:+.2f}, {d[2]:+.2f})"
+
+
 def report(record: dict) -> str:
     """The steps as a markdown table: per step and suite, the stack less the candidate against
     the current stack (successes, fast collisions, paired differences) and the decision."""
     lines = [
         "| step | candidate (the stack less the addition) | suite | episodes "
         "| success (less it / stack) | fast collisions (less it / stack) | success diff (pp) "
-        "| fast collisions diff (pp) | decision |",
-        "|---:|---|---|---:|---|---|---|---|---|",
+        "| fast collisions diff (pp) | decision | changed | better / worse "
+        "| time to goal diff (s) |",
+        "|---:|---|---|---:|---|---|---|---|---|---:|---|---|",
     ]
-    for step in record["steps"]:
-        for suite, d in step["diffs"].items():
-            lines.append(
-                f"| {step['step']} | {step['candidate']} | {suite} | {d['episodes']} "
-                f"| {d['success'][0]} / {d['success'][1]} | {d['fast'][0]} / {d['fast'][1]} "
-                f"| {_pp(d['d_success'])} | {_pp(d['d_fast'])} | {step['decision']} |"
-            )
+    rows = [(step["step"], step["candidate"], step["decision"], step["diffs"])
+            for step in record["steps"]]  # fmt: skip
     if "confirm" in record:
-        for suite, d in record["confirm"]["diffs"].items():
+        first = record["confirm"]["first_seed"]
+        rows.append(("confirm", f"final vs base (seeds from {first})", "-",
+                     record["confirm"]["diffs"]))  # fmt: skip
+    for step, candidate, decision, diffs in rows:
+        for suite, d in diffs.items():
             lines.append(
-                f"| confirm | final vs base (seeds from {record['confirm']['first_seed']}) "
-                f"| {suite} | {d['episodes']} | {d['success'][0]} / {d['success'][1]} "
-                f"| {d['fast'][0]} / {d['fast'][1]} | {_pp(d['d_success'])} "
-                f"| {_pp(d['d_fast'])} | - |"
+                f"| {step} | {candidate} | {suite} | {d['episodes']} "
+                f"| {d['success'][0]} / {d['success'][1]} | {d['fast'][0]} / {d['fast'][1]} "
+                f"| {_pp(d['d_success'])} | {_pp(d['d_fast'])} | {decision} "
+                f"| {d.get('changed', '-')} | {d.get('better', '-')} / {d.get('worse', '-')} "
+                f"| {_seconds(d.get('d_time'))} |"
             )
     lines.append("")
     lines.append(f"off: {', '.join(record['off']) or 'none'}; kept: "

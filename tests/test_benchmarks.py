@@ -169,7 +169,8 @@ def test_the_committed_ablation_rows_are_whole_and_reported():
 def _fake_episode(job, runs_dir):
     """A stand-in for an episode: with the tracker's maneuver model off the robot drives into
     a person at 0.5 m/s in every episode; with the static map off it fails one seed in two
-    (success 50 points below); any other switch changes nothing."""
+    (success 50 points below); with the turn away off it arrives 1 s later; any other switch
+    changes nothing."""
     from drake_nav.results_file import RESULT_COLUMNS
 
     row = dict.fromkeys(RESULT_COLUMNS)
@@ -181,6 +182,8 @@ def _fake_episode(job, runs_dir):
         row.update(outcome="collision", time_to_goal=None, impact_speed=0.5)
     elif "gvo.static_map=false" in job.overrides and job.seed % 2:
         row.update(outcome="timeout", time_to_goal=None)
+    if "gvo.turn_away=false" in job.overrides and row["outcome"] == "success":
+        row.update(time_to_goal=11.0)
     return row
 
 
@@ -191,9 +194,9 @@ def _no_episode(job, runs_dir):
 def test_backward_elimination_keeps_what_is_measurably_needed_and_resumes(tmp_path, capsys):
     """Four candidates on the paper suite (4 scenarios x 6 seeds): the maneuver model's removal
     collides in every episode and the static map's fails half of them (both kept, outside their
-    intervals); the turn away and the stale stop change nothing (both off, and the final stack
-    has both off). A second call runs no episode and reports the same decisions; --steps
-    stops after that many new steps."""
+    intervals); the turn away (1 s slower: time is not in the rule) and the stale stop (no
+    change) go off, and the final stack has both off. A second call runs no episode and
+    reports the same decisions; --steps stops after that many new steps."""
     import backward_elimination as be
 
     cands = "no_tracker_maneuver,no_turn_away,no_static_map,no_stale_stop"
@@ -213,6 +216,12 @@ def test_backward_elimination_keeps_what_is_measurably_needed_and_resumes(tmp_pa
     static = record["steps"][2]["diffs"]["paper"]
     assert static["success"] == [12, 24] and static["d_success"][0] == pytest.approx(-0.5)
     assert static["d_success"][2] < 0
+    assert (maneuver["changed"], maneuver["better"], maneuver["worse"]) == (24, 0, 24)
+    assert (static["changed"], static["better"], static["worse"]) == (12, 0, 12)
+    turn = record["steps"][1]["diffs"]["paper"]
+    assert turn["changed"] == 24 and turn["d_time"] == pytest.approx([1.0, 1.0, 1.0])
+    stale = record["steps"][3]["diffs"]["paper"]  # on the stack without the turn away
+    assert stale["changed"] == 0 and stale["d_time"] == pytest.approx([0.0, 0.0, 0.0])
     first = capsys.readouterr().out
     assert "| 1 | no_tracker_maneuver | paper | 24 | 0 / 24 | 24 / 0 |" in first
     assert "off: no_turn_away, no_stale_stop; kept: no_tracker_maneuver, no_static_map" in first
