@@ -17,9 +17,10 @@ carry the safety:
    the current stack less that addition, on the same seeds, paired with the current stack.
    The addition is **kept** where switching it off is worse outside its interval on any
    suite (the paired bootstrap 95% interval of the success difference lies below 0, or that
-   of the collisions above 0.1 m/s above 0); otherwise it goes **off** and the stack less it
-   becomes the current stack (the issue's rule: an addition whose benefit lies inside its
-   interval is switched off).
+   of the collisions above 0.1 m/s above 0; the bootstrap resamples the seeds within each
+   scenario, the suite's scenarios fixed strata, so that an effect confined to some of them
+   is seen); otherwise it goes **off** and the stack less it becomes the current stack (the
+   issue's rule: an addition whose benefit lies inside its interval is switched off).
 3. ``--confirm-first-seed S``: the base and the final stack on seeds never used by the
    steps, paired: whether the eliminated stack holds on fresh seeds.
 
@@ -100,8 +101,8 @@ def compare(variant: dict, base: dict) -> dict:
     success; the time to goal (s) over the pairs both succeed in (the decisions use only
     success and fast collisions)."""
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    success = gvo_ablation.paired_difference(variant, base, _won, rng)
-    fast = gvo_ablation.paired_difference(variant, base, gvo_ablation._fast, rng)
+    success = gvo_ablation.paired_difference(variant, base, _won, rng, strata=True)
+    fast = gvo_ablation.paired_difference(variant, base, gvo_ablation._fast, rng, strata=True)
     keys = sorted(set(variant) & set(base))
     both = [k for k in keys if _won(variant[k]) and _won(base[k])]
     time = gvo_ablation.paired_difference(
@@ -109,6 +110,7 @@ def compare(variant: dict, base: dict) -> dict:
         {k: base[k] for k in both},
         lambda r: float(r["time_to_goal"]),
         np.random.default_rng(BOOTSTRAP_SEED + 1),
+        strata=True,
     )
     return {
         "episodes": len(keys),

@@ -130,10 +130,16 @@ def _fast(row: dict) -> bool:
     return row["outcome"] == "collision" and float(row["impact_speed"] or 0.0) > FAST
 
 
-def paired_difference(a: dict, b: dict, value, rng, draws: int = 2000):
+def paired_difference(a: dict, b: dict, value, rng, draws: int = 2000, strata: bool = False):
     """Mean of value(a[key]) - value(b[key]) over the keys both hold, with a bootstrap 95%
-    interval resampling scenarios, then the seeds within each (episodes of one scenario are
-    not independent draws of the suite). a, b: {(scenario, seed): row}. None if no pair."""
+    interval. a, b: {(scenario, seed): row}. None if no pair.
+
+    By default the bootstrap resamples scenarios, then the seeds within each (episodes of one
+    scenario are not independent draws of the suite; the interval speaks for rooms like these).
+    With ``strata`` the scenarios are fixed strata and only the seeds within each are
+    resampled: the interval speaks for these scenarios. The first gives exactly 0 in every
+    draw that picks only scenarios the change leaves alone, so an effect confined to a few
+    scenarios of a suite can never lie outside it; the second sees it."""
     keys = sorted(set(a) & set(b))
     if not keys:
         return None
@@ -144,7 +150,7 @@ def paired_difference(a: dict, b: dict, value, rng, draws: int = 2000):
     mean = float(np.mean(np.concatenate(groups)))
     stats = []
     for _ in range(draws):
-        pick = rng.integers(0, len(groups), len(groups))
+        pick = range(len(groups)) if strata else rng.integers(0, len(groups), len(groups))
         vals = [groups[i][rng.integers(0, len(groups[i]), len(groups[i]))] for i in pick]
         stats.append(np.mean(np.concatenate(vals)))
     return mean, float(np.percentile(stats, 2.5)), float(np.percentile(stats, 97.5))
@@ -171,8 +177,9 @@ def _diff(d) -> str:
     return f"{100 * mean:+.1f} ({100 * lo:+.1f}, {100 * hi:+.1f}){mark}"
 
 
-def report(out: Path, seed: int = 0) -> str:
-    """The markdown table of every variant found under ``out``."""
+def report(out: Path, seed: int = 0, strata: bool = False) -> str:
+    """The markdown table of every variant found under ``out``; ``strata``: the differences'
+    intervals resample the seeds within each scenario (``paired_difference``)."""
     rng = np.random.default_rng(seed)
     found: dict = {}
     for path in sorted(out.glob("*/*/results.csv")):
@@ -198,8 +205,9 @@ def report(out: Path, seed: int = 0) -> str:
         base = found.get((suite, "default", method))
         d_succ = d_fast = None
         if base is not None and variant != "default":
-            d_succ = paired_difference(rows, base, lambda r: r["outcome"] == "success", rng)
-            d_fast = paired_difference(rows, base, _fast, rng)
+            won = lambda r: r["outcome"] == "success"  # noqa: E731
+            d_succ = paired_difference(rows, base, won, rng, strata=strata)
+            d_fast = paired_difference(rows, base, _fast, rng, strata=strata)
         ttg = _bootstrap_mean(
             [float(r["time_to_goal"]) for r in vals if r["outcome"] == "success"], rng
         )
@@ -225,6 +233,12 @@ def main(argv=None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--report", action="store_true", help="only print the table of DIR")
     p.add_argument("--markdown", metavar="FILE", help="also write the table to FILE")
+    p.add_argument(
+        "--strata",
+        action="store_true",
+        help="intervals of the differences resample seeds within each scenario, the scenarios "
+        "fixed (the backward elimination's), not scenarios then seeds",
+    )
     args = p.parse_args(argv)
     args.variants = [v.strip() for v in args.variants.split(",") if v.strip()]
     args.suites = [v.strip() for v in args.suites.split(",") if v.strip()]
@@ -234,7 +248,7 @@ def main(argv=None) -> int:
         p.error(f"--variants: unknown {', '.join(unknown)} (known: {', '.join(VARIANTS)})")
     if not args.report:
         run(args)
-    table = report(Path(args.out))
+    table = report(Path(args.out), strata=args.strata)
     print(table, end="")
     if args.markdown:
         Path(args.markdown).write_text(table, encoding="utf-8")

@@ -89,6 +89,28 @@ def test_gvo_ablation_paired_difference():
     assert gvo_ablation.paired_difference(better, {}, float, rng) is None
 
 
+def test_paired_difference_with_strata_sees_an_effect_confined_to_one_scenario():
+    """One scenario of four 10 of 10 better, the other three identical: resampling scenarios
+    draws only untouched ones with probability (3/4)^4 = 32%, so that interval reaches 0;
+    with the scenarios fixed strata every draw holds the one scenario's ten differences of 1,
+    so the interval is exactly 10 / 40 = 0.25 at both ends."""
+    keys = [(s, k) for s in ("a", "b", "c", "d") for k in range(10)]
+    better = {k: 1.0 if k[0] == "a" else 0.0 for k in keys}
+    worse = dict.fromkeys(keys, 0.0)
+    rng = np.random.default_rng(0)
+    mean, lo, hi = gvo_ablation.paired_difference(better, worse, float, rng)
+    assert mean == 0.25 and lo == 0.0 and hi > 0.25
+    assert gvo_ablation.paired_difference(better, worse, float, rng, strata=True) == (
+        0.25,
+        0.25,
+        0.25,
+    )
+    # Within a scenario the seeds are still resampled: a mixed one gives a real interval.
+    mixed = {k: float(k[1] % 2) if k[0] == "a" else 0.0 for k in keys}
+    mean, lo, hi = gvo_ablation.paired_difference(mixed, worse, float, rng, strata=True)
+    assert mean == 0.125 and 0.0 < lo < 0.125 < hi < 0.25
+
+
 def _ablation_rows(path, outcomes):
     path.parent.mkdir(parents=True)
     cols = ["scenario", "method", "profile", "seed", "outcome", "time_to_goal", "impact_speed"]
