@@ -122,6 +122,13 @@ def _digest(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def _params_digest(scenario) -> str:
+    """The sha256 of a configured scenario's parameters and crowd model (every field, by its
+    repr): what an episode runs with beyond the scenario file, the defaults included."""
+    text = repr((scenario.params, scenario.crowd_model))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def _row_from_result(job: BenchJob, result) -> dict:
     d = result.to_dict()
     comp = d["compute_ms"]
@@ -233,12 +240,22 @@ def _clock(seconds: float) -> str:
 
 
 def _check_manifest(
-    out: Path, scenarios, methods, force: bool, profile: str = "default", overrides=(), sweep=()
+    out: Path,
+    scenarios,
+    methods,
+    force: bool,
+    profile: str = "default",
+    overrides=(),
+    sweep=(),
+    params: dict | None = None,
 ) -> dict:
-    """Check DIR/bench.json against this bench (scenario digests, profile, fixed overrides and
-    the swept fields; a sweep may gain values, not fields) and rewrite it."""
+    """Check DIR/bench.json against this bench (scenario digests, profile, fixed overrides,
+    the swept fields, where recorded the parameters each scenario ran with; a sweep may gain
+    values, not fields) and rewrite it. params: {scenario name: _params_digest}."""
     manifest_path = out / "bench.json"
     digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
+    for name, digest in (params or {}).items():
+        digests[name]["params_sha256"] = digest
     config = {"profile": profile, "overrides": list(overrides)}
     swept = {name: list(values) for name, values in sweep}
     old, old_config, old_sweep = {}, None, {}
@@ -292,6 +309,15 @@ def _check_manifest(
                     str(out),
                     f"holds results of a different scenario {name!r} (its file changed since: "
                     f"{old[name].get('source')}); use --force to discard them or another --out",
+                )
+            was = old.get(name, {}).get("params_sha256")
+            if was is not None and "params_sha256" in info and was != info["params_sha256"]:
+                raise ConfigError(
+                    None,
+                    "--out",
+                    str(out),
+                    f"holds results of {name!r} run with other parameter values (a default "
+                    "changed since they ran); use --force to discard them or another --out",
                 )
     merged = {**old, **digests}
     for name, values in old_sweep.items():  # the values ever run stay listed
@@ -361,9 +387,10 @@ def run_bench(
     for s in loaded:  # a bad profile or override is an error now, not in every episode
         for combination in combinations:
             configure_scenario(s, profile, sweep.overrides(combination))
+    params = {s.name: _params_digest(configure_scenario(s, profile, sweep.fixed)) for s in loaded}
     out = _prepare_out(Path(out), force)
     swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
-    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values)
+    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values, params)
     results_path = out / "results.csv"
     rows = _read_resumed(results_path, sweep.fields, stream)
     wanted = [

@@ -332,6 +332,35 @@ def test_bench_records_its_profile_and_refuses_to_mix_profiles(small, tmp_path):
     assert report["ran"] == 1 and report["rows"][0]["profile"] == "default"
 
 
+def _row_without_an_episode(job, runs_dir):
+    """The bench's own row for the job, a success, without simulating anything."""
+    from drake_nav.bench import _error_row
+
+    row = _error_row(job, "", 0.0)
+    row.update(outcome="success", sim_time_s=1.0)
+    return row
+
+
+def test_bench_refuses_to_resume_rows_run_with_other_defaults(small, tmp_path, monkeypatch):
+    """bench.json records the digest of the parameters each scenario ran with; where a default
+    changed since (the default profile made to switch the turn away off, as a changed default
+    in params.py would), a resume under the same profile and overrides is refused, naming
+    the scenario; the old default restored, it resumes with nothing to run."""
+    import drake_nav.profiles as profiles
+
+    out = tmp_path / "bench"
+    args = dict(runs=2, jobs=1, out=out, figures=False, progress=False)
+    run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
+    recorded = json.loads((out / "bench.json").read_text())["scenarios"]["small"]
+    assert len(recorded["params_sha256"]) == 64
+    monkeypatch.setitem(profiles.PROFILES, "default", {"gvo": {"turn_away": False}})
+    with pytest.raises(Exception, match="holds results of 'small' run with other parameter"):
+        run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
+    monkeypatch.setitem(profiles.PROFILES, "default", {})
+    again = run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
+    assert again["ran"] == 0
+
+
 def test_bench_with_a_bad_override_exits_2_before_running(tmp_path, capsys):
     out = tmp_path / "b"
     assert main(["bench", "scene1", "--set", "gvo.p_th=abc", "--out", str(out)]) == 2
