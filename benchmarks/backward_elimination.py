@@ -2,7 +2,7 @@
 
     python benchmarks/backward_elimination.py --out DIR [--set SECTION.FIELD=VALUE ...]
         [--candidates no_a,no_b,...] [--suites paper,stress] [--first-seed 110] [--runs 20]
-        [--steps N] [--jobs 2] [--confirm-first-seed S]
+        [--steps N] [--jobs 2] [--confirm-first-seed S] [--keep no_a,...]
     python benchmarks/backward_elimination.py --out DIR --report
 
 The one-at-a-time rows of ``benchmarks/gvo_ablation.py`` measure each addition against a
@@ -21,6 +21,8 @@ carry the safety:
    scenario, the suite's scenarios fixed strata, so that an effect confined to some of them
    is seen); otherwise it goes **off** and the stack less it becomes the current stack (the
    issue's rule: an addition whose benefit lies inside its interval is switched off).
+   ``--keep NAME,...``: those candidates are kept whatever their rows say (a requirement the
+   rule does not measure, named in docs/gvo.md); the record shows what the rule said.
 3. ``--confirm-first-seed S``: the base and the final stack on seeds never used by the
    steps, paired: whether the eliminated stack holds on fresh seeds.
 
@@ -191,8 +193,12 @@ def eliminate(args, runner: Callable | None = None) -> dict:
         if not _complete(variant, expected):
             break
         decision, diffs = decide(variant, current)
-        record["steps"].append({"step": k, "candidate": name, "overrides": sets,
-                                "decision": decision, "diffs": diffs})  # fmt: skip
+        step = {"step": k, "candidate": name, "overrides": sets, "decision": decision,
+                "diffs": diffs}  # fmt: skip
+        if name in args.keep and decision == "off":
+            step.update(decision="kept", by_rule="off")  # kept by --keep, against its rows
+            decision = "kept"
+        record["steps"].append(step)
         record[decision].append(name)
         if decision == "off":
             current, current_sets = variant, sets
@@ -231,8 +237,9 @@ def report(record: dict) -> str:
         "| time to goal diff (s) |",
         "|---:|---|---|---:|---|---|---|---|---|---:|---|---|",
     ]
-    rows = [(step["step"], step["candidate"], step["decision"], step["diffs"])
-            for step in record["steps"]]  # fmt: skip
+    rows = [(step["step"], step["candidate"],
+             step["decision"] + (" (--keep; the rule: off)" if "by_rule" in step else ""),
+             step["diffs"]) for step in record["steps"]]  # fmt: skip
     if "confirm" in record:
         first = record["confirm"]["first_seed"]
         rows.append(("confirm", f"final vs base (seeds from {first})", "-",
@@ -270,7 +277,11 @@ def main(argv: Sequence[str] | None = None, runner: Callable | None = None) -> i
     p.add_argument("--report", action="store_true", help="only read DIR and print the table")
     p.add_argument("--markdown", metavar="FILE", help="also write the table to FILE")
     p.add_argument("--json", metavar="FILE", help="the record's file (DIR/elimination.json)")
+    p.add_argument("--keep", default="",
+                   help="candidates kept whatever their rows say (a requirement outside the "
+                   "rule, named in the docs), comma-separated")  # fmt: skip
     args = p.parse_args(argv)
+    args.keep = [c.strip() for c in args.keep.split(",") if c.strip()]
     args.candidates = [c.strip() for c in args.candidates.split(",") if c.strip()]
     args.suites = [s.strip() for s in args.suites.split(",") if s.strip()]
     bad = [c for c in args.candidates if not _removes_an_addition(c)]
@@ -278,6 +289,9 @@ def main(argv: Sequence[str] | None = None, runner: Callable | None = None) -> i
         p.error(
             f"--candidates: not a no_* or paper-restoring row of gvo_ablation: {', '.join(bad)}"
         )
+    unknown = [c for c in args.keep if c not in args.candidates]
+    if unknown:
+        p.error(f"--keep: not a candidate: {', '.join(unknown)}")
     if len(set(args.candidates)) != len(args.candidates):
         p.error("--candidates: a candidate is named twice")
     if args.steps is not None and args.steps < 0:

@@ -255,6 +255,16 @@ def test_backward_elimination_keeps_what_is_measurably_needed_and_resumes(tmp_pa
     record = json.loads((tmp_path / "f" / "elimination.json").read_text())
     assert [s["candidate"] for s in record["steps"]] == ["no_tracker_maneuver"]
     assert not (tmp_path / "f" / "02_no_turn_away").exists()
+    # --keep: the turn away kept whatever its rows say; the stale stop's step then runs on
+    # the stack with it, and the record and the table say what the rule would have done.
+    kept = ["--out", str(tmp_path / "g"), *argv[2:], "--keep", "no_turn_away"]
+    assert be.main(kept, runner=_fake_episode) == 0
+    record = json.loads((tmp_path / "g" / "elimination.json").read_text())
+    assert record["kept"] == ["no_tracker_maneuver", "no_turn_away", "no_static_map"]
+    assert record["off"] == ["no_stale_stop"]
+    assert record["steps"][1]["by_rule"] == "off" and "by_rule" not in record["steps"][0]
+    assert record["final_overrides"] == ["tracker.accel_noise_std=0.9", "gvo.stale_stop=false"]
+    assert "| kept (--keep; the rule: off) |" in capsys.readouterr().out
 
 
 def test_backward_elimination_refuses_bad_candidates(tmp_path, capsys):
@@ -269,6 +279,9 @@ def test_backward_elimination_refuses_bad_candidates(tmp_path, capsys):
     with pytest.raises(SystemExit):
         be.main(["--out", str(tmp_path), "--candidates", "no_escape,no_escape"])
     assert "named twice" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        be.main(["--out", str(tmp_path), "--candidates", "no_escape", "--keep", "no_static_map"])
+    assert "--keep: not a candidate: no_static_map" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         be.main(["--out", str(tmp_path), "--set", "gvo.p_th=abc", "--suites", "paper"])
     assert "gvo.p_th=abc: must be a number" in capsys.readouterr().err
