@@ -343,17 +343,19 @@ def _row_without_an_episode(job, runs_dir):
 
 def test_bench_refuses_to_resume_rows_run_with_other_defaults(small, tmp_path, monkeypatch):
     """bench.json records the digest of the parameters each scenario ran with; where a default
-    changed since (the default profile made to switch the turn away off, as a changed default
+    changed since (the default profile made to flip the turn away, as a changed default
     in params.py would), a resume under the same profile and overrides is refused, naming
     the scenario; the old default restored, it resumes with nothing to run."""
     import drake_nav.profiles as profiles
+    from drake_nav.params import GVOParams
 
     out = tmp_path / "bench"
     args = dict(runs=2, jobs=1, out=out, figures=False, progress=False)
     run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
     recorded = json.loads((out / "bench.json").read_text())["scenarios"]["small"]
     assert len(recorded["params_sha256"]) == 64
-    monkeypatch.setitem(profiles.PROFILES, "default", {"gvo": {"turn_away": False}})
+    flipped = not GVOParams().turn_away
+    monkeypatch.setitem(profiles.PROFILES, "default", {"gvo": {"turn_away": flipped}})
     with pytest.raises(Exception, match="holds results of 'small' run with other parameter"):
         run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
     monkeypatch.setitem(profiles.PROFILES, "default", {})
