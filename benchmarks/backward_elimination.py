@@ -175,7 +175,8 @@ def eliminate(args, runner: Callable | None = None) -> dict:
     out = Path(args.out)
     base_sets = list(args.set)
     record = {"base_overrides": base_sets, "first_seed": args.first_seed, "runs": args.runs,
-              "suites": list(args.suites), "steps": [], "off": [], "kept": []}  # fmt: skip
+              "suites": list(args.suites), "keep": list(args.keep), "steps": [], "off": [],
+              "kept": []}  # fmt: skip
     base = _bench(out / "base", args.suites, base_sets, args, runner)
     expected = {s: len(base[s]) for s in args.suites}
     if not all(expected.values()):

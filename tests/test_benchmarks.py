@@ -358,6 +358,8 @@ def test_the_committed_elimination_is_what_its_rows_say(capsys):
     argv += ["--runs", str(record["runs"]), "--suites", ",".join(record["suites"])]
     for o in record["base_overrides"]:
         argv += ["--set", o]
+    if record.get("keep"):
+        argv += ["--keep", ",".join(record["keep"])]
     assert be.main(argv) == 0
     table = capsys.readouterr().out
     for step in record["steps"]:
@@ -366,10 +368,13 @@ def test_the_committed_elimination_is_what_its_rows_say(capsys):
             with path.open(newline="") as f:
                 assert {(r["scenario"], int(r["seed"])) for r in csv.DictReader(f)} == base[suite]
             d = step["diffs"][suite]
+            forced = " (--keep; the rule: off)" if "by_rule" in step else ""
             assert (
                 f"| {step['step']} | {step['candidate']} | {suite} | {d['episodes']} "
                 f"| {d['success'][0]} / {d['success'][1]} | {d['fast'][0]} / {d['fast'][1]} "
-                f"| {be._pp(d['d_success'])} | {be._pp(d['d_fast'])} | {step['decision']} |"
+                f"| {be._pp(d['d_success'])} | {be._pp(d['d_fast'])} "
+                f"| {step['decision']}{forced} |"
             ) in table
+        assert ("by_rule" in step) <= (step["candidate"] in record.get("keep", []))
         assert step["decision"] == ("kept" if step["candidate"] in record["kept"] else "off")
     assert f"off: {', '.join(record['off']) or 'none'};" in table
