@@ -360,6 +360,8 @@ def test_the_committed_elimination_is_what_its_rows_say(capsys):
         argv += ["--set", o]
     if record.get("keep"):
         argv += ["--keep", ",".join(record["keep"])]
+    if "confirm" in record:
+        argv += ["--confirm-first-seed", str(record["confirm"]["first_seed"])]
     assert be.main(argv) == 0
     table = capsys.readouterr().out
     for step in record["steps"]:
@@ -378,3 +380,8 @@ def test_the_committed_elimination_is_what_its_rows_say(capsys):
         assert ("by_rule" in step) <= (step["candidate"] in record.get("keep", []))
         assert step["decision"] == ("kept" if step["candidate"] in record["kept"] else "off")
     assert f"off: {', '.join(record['off']) or 'none'};" in table
+    for suite, d in record.get("confirm", {}).get("diffs", {}).items():
+        assert (
+            f"| confirm | final vs base (seeds from {record['confirm']['first_seed']}) "
+            f"| {suite} | {d['episodes']} | {d['success'][0]} / {d['success'][1]} |" in table
+        )
