@@ -362,7 +362,8 @@ def run_bench(
         force: discard the directory's earlier results first.
         figures: write the PNG figures.
         keep_runs: write every episode's files to ``out/runs/``.
-        profile: ``default`` or ``paper`` (:mod:`drake_nav.profiles`), for every episode.
+        profile: ``default``, ``paper`` or ``before_elimination`` (:mod:`drake_nav.profiles`),
+            for every episode.
         overrides: ``SECTION.FIELD=VALUE`` strings applied after the profile; a
             ``SECTION.FIELD=V1,V2,...`` is swept: the bench runs every combination of the
             swept fields' values (:mod:`drake_nav.sweep`).

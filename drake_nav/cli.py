@@ -24,6 +24,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from drake_nav.profiles import PROFILES
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.scenario import Scenario, load_scenario
 from drake_nav.validation import ConfigError
@@ -362,9 +363,10 @@ def _add_profile_arguments(p: argparse.ArgumentParser, sweep: bool = False) -> N
     p.add_argument(
         "--profile",
         default="default",
-        choices=("default", "paper"),
-        help="parameter profile over the scenario's: default (every addition at its default) "
-        "or paper (Algorithms 1 and 3 as written, every addition off)",
+        choices=tuple(PROFILES),
+        help="parameter profile over the scenario's: default (every addition at its default), "
+        "paper (Algorithms 1 and 3 as written, every addition off) or before_elimination "
+        "(the defaults before the backward elimination, docs/gvo.md)",
     )
     p.add_argument(
         "--set",

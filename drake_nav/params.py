@@ -183,7 +183,7 @@ class TrackerParams(_Validated):
     The paper's Kalman filter gives no values: the noise and gates are chosen (the gates are
     chi-square quantiles for 2 dof: 13.8 = 99.9%, 9.21 = 99%); below them, its additions."""
 
-    accel_noise_std: float = num(0.6, gt=0.0)  # m/s^2, white-acceleration process noise
+    accel_noise_std: float = num(0.9, gt=0.0)  # m/s^2, white-acceleration process noise
     initial_velocity_std: float = num(1.0, gt=0.0)  # m/s, prior on a new track's velocity
     gate_chi2: float = num(13.8, gt=0.0)  # Mahalanobis d^2 gate (99.9% for 2 dof)
     maneuver_chi2: float = num(9.21, gt=0.0)  # innovation d^2 above this: a maneuver (99%)
@@ -191,7 +191,7 @@ class TrackerParams(_Validated):
     # additions to the paper's Kalman filter (each off in the paper profile). A maneuver step:
     # an innovation above maneuver_chi2 re-predicts with a velocity jump (False: the plain
     # filter): a person who set off from standing was read at twice their speed, then deleted
-    maneuver: bool = True
+    maneuver: bool = False
     # tracks and clusters left over after gating are paired within the distance a person can
     # cover since the track's update (False: a new tentative track): a standing person who set
     # off at a run lost their confirmed track and was unseen while a new one confirmed
@@ -397,7 +397,7 @@ class GVOParams(_Validated):
     # the clusterer's mapped cells within dis_sta join the scan's static points (False: the
     # scan alone, as the paper): a robot turning hard at speed hit a block in the lidar's
     # blind sector behind it
-    static_map: bool = True
+    static_map: bool = False
     # m/s, the fastest escape out of the static margin when already inside it, and turns in
     # place away from one-sided obstacles (None: no escape, as the paper): a robot that range
     # noise or newly mapped cells put inside the margin stopped there for good
@@ -410,28 +410,34 @@ class GVOParams(_Validated):
     # where the accepted action nearest u* stands beside an obstacle ahead on one side while
     # u* moves on, the nearest one turning away from it (False: the nearest, as the paper): at
     # a wall's end its path bends around, the robot turned slowly toward it and stood there
-    turn_away: bool = True
+    turn_away: bool = False
     # toward the walkers the robot trails (ahead, walking away): each action keeps (their
     # speed + its speed) x (reaction_time + its speed / a_max) more (False: none, as the
     # paper): walkers ahead who turned back toward the robot hit it at speed
-    trailing_reach: bool = True
+    trailing_reach: bool = False
     reaction_time: float = num(0.1, ge=0.0, le=2.0)  # s, the trailing reach's reaction (chosen)
     # where no action is safe and the longest-lasting one leaves less than t_c_th to brake to
     # rest from its speed before its first violation, the one with the most such time in hand
     # (False: the longest-lasting, as the paper): that is most often the fastest arc, and it
     # drove into a walker at 0.88 m/s
-    brake_aware_fallback: bool = True
+    brake_aware_fallback: bool = False
     # where every action breaks a margin within t_c_th, the nearest-u* action, no faster than
     # now, that keeps the static margin and comes within 0.1 m of no person, before stopping
     # (False: stop, as the paper): a robot that had crossed a walker's line at speed was hit
     # while braking for the stop
-    contact_fallback: bool = True
+    contact_fallback: bool = False
     # where no action keeps the margins and the people's predicted motion reaches the robot
     # standing where it is, of the actions no faster than now or u* that keep the static
     # margin and come within 0.1 m of no person, the one farthest from everyone (False: the
     # longest-lasting action or the stop, as the paper): people who did not see the robot
     # walked into it while it stood
     hit_escape: bool = False
+    # while a person's reach rejects an action no faster than the larger of u*'s speed and
+    # the current speed, every faster action is rejected too (False: any speed in the window,
+    # as the paper): where the slower arcs crossed a walker's predicted line, the nearest
+    # accepted action was faster at every decision, and the robot sped up to pass ahead of
+    # a walker turning across its path and was hit at speed
+    yield_speed: bool = False
     # stop when the tracks are older than stale_after (no scans) (False: act on the last
     # tracks, as the paper): during a lidar dropout the tracks no longer move with the people
     stale_stop: bool = True
@@ -446,7 +452,7 @@ class GVOParams(_Validated):
     # reaches in t_s_th are ignored (the paper: "provided with a reference path, the range of
     # static obstacles considered can be suppressed"; off by default: the faster actions
     # reach farther than the cruise speed)
-    path_static_range: bool = False
+    path_static_range: bool = True
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

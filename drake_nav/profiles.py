@@ -3,6 +3,9 @@
 A profile is a set of parameter values applied over a scenario's own parameters:
 
 - ``default``: the project's defaults (every addition beyond the paper at its default);
+- ``before_elimination``: the defaults as they were before the backward elimination
+  switched the additions it found no benefit in off (docs/gvo.md); the results measured
+  before it ran with these;
 - ``paper``: the paper's method as written: Algorithm 1 (``PlannerParams.PAPER_SWITCHES``,
   no standing berth), Algorithm 3 (every GVO addition off, no margins beyond the bodies, the
   static range shrunk along a planned path) and the plain Kalman filter (no maneuver step, no
@@ -31,6 +34,7 @@ from drake_nav.scenario import CrowdModelSpec, Scenario
 from drake_nav.validation import ConfigError, check_values
 
 __all__ = [
+    "BEFORE_ELIMINATION",
     "PAPER",
     "PROFILES",
     "OverrideError",
@@ -62,6 +66,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "brake_aware_fallback": False,
         "contact_fallback": False,
         "hit_escape": False,
+        "yield_speed": False,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,
@@ -81,8 +86,26 @@ PAPER: dict[str, dict[str, Any]] = {
     },
 }
 
+#: The defaults before the backward elimination (docs/gvo.md): the values it switched off or
+#: changed, restored. Every result measured before it was run with these.
+BEFORE_ELIMINATION: dict[str, dict[str, Any]] = {
+    "tracker": {"accel_noise_std": 0.6, "maneuver": True},
+    "gvo": {
+        "path_static_range": False,
+        "brake_aware_fallback": True,
+        "contact_fallback": True,
+        "static_map": True,
+        "turn_away": True,
+        "trailing_reach": True,
+    },
+}
+
 #: Profile name -> its values (``default`` changes nothing).
-PROFILES: dict[str, dict[str, dict[str, Any]]] = {"default": {}, "paper": PAPER}
+PROFILES: dict[str, dict[str, dict[str, Any]]] = {
+    "default": {},
+    "paper": PAPER,
+    "before_elimination": BEFORE_ELIMINATION,
+}
 
 
 class OverrideError(ConfigError):

@@ -31,7 +31,9 @@ def room_ranges(sensor, angles, size=(10.0, 8.0)):
 
 # --- tracker -------------------------------------------------------------------------------
 
-P = TrackerParams()
+#: The tracker with both additions to the plain Kalman filter on (the default switches them
+#: off: docs/gvo.md); the tests of each switch turn it off against this.
+P = TrackerParams(maneuver=True, reacquire=True)
 DT = 1.0 / 15.0
 R = np.eye(2) * 0.01**2
 

@@ -14,6 +14,7 @@ from drake_nav.episode import run_episode, write_episode
 from drake_nav.messages import Tracks
 from drake_nav.open_loop import build_open_loop_diagram
 from drake_nav.params import GVOParams, PlatformParams
+from drake_nav.profiles import configure_scenario
 from drake_nav.scenario import ScenarioError, static_distance
 from drake_nav.systems.gvo import GVOSelector
 from drake_nav.systems.monitor import EpisodeMonitor, metrics_from_state
@@ -199,14 +200,15 @@ def test_in_a_crowd_without_a_safe_action_the_robot_brakes_rather_than_runs():
     """Diagram, ``stress_crowd_random`` seed 9: walkers close in from behind and ahead and no
     action keeps clear. The paper's longest-lasting action ran from everything at 1.6 m/s
     (the follower asked for 0.0-0.2) and met a walker at 0.88 m/s. With the
-    brake-aware fallback (the default) the robot is at rest, under 0.1 m/s by the
+    brake-aware fallback (on in the ``before_elimination`` profile, whose stack this test was
+    written against; off by default since) the robot is at rest, under 0.1 m/s by the
     simulator's ground truth, whenever anyone touches it, and it never comes near the
     platform's top speed (it peaks at 1.29 m/s, dodging with time in hand). The trailing
-    reach (on by default since, and not what this test is about) is off: with it the
-    episode takes another course (seed 9: the robot at rest when touched). So is the tracker's
-    evidence of motion (``free_space_evidence``, newer than this test): with it the walkers
-    are flagged later and the episode takes another course (seed 9: touched at 0.1007 m/s)."""
-    s = load_scenario("stress_crowd_random")
+    reach (not what this test is about) is off: with it the episode takes another course
+    (seed 9: the robot at rest when touched). So is the tracker's evidence of motion
+    (``free_space_evidence``, newer than this test): with it the walkers are flagged later and
+    the episode takes another course (seed 9: touched at 0.1007 m/s)."""
+    s = configure_scenario(load_scenario("stress_crowd_random"), "before_elimination")
     assert s.params.gvo.brake_aware_fallback
     s.params.gvo = dc.replace(s.params.gvo, reaction_time=0.0)
     s.params.tracker = dc.replace(s.params.tracker, free_space_evidence=False)
@@ -234,12 +236,13 @@ def test_behind_a_walker_the_robot_keeps_the_room_to_stop_if_they_turn_back(reac
     and follows at the walker's pace), the gap between surfaces is at least person_margin
     + (0.6 + v)(reaction_time + v / a_max), with v the robot's true speed: 0.73 m at 0.6 m/s,
     the ground the walker closes, turning back, while the robot reacts and brakes to rest;
-    without the trailing reach (reaction_time 0) it follows 0.39 m behind, less
-    than that. Either way the robot is at rest (under 0.1 m/s) if the walker touches it."""
+    without the trailing reach's reaction time (reaction_time 0) it follows 0.39 m behind,
+    less than that. Either way the robot is at rest (under 0.1 m/s) if the walker touches it.
+    The trailing reach is switched on here (off by default: docs/gvo.md)."""
     s = scenario_from_string(TRAIL)
     gvo, pl = s.params.gvo, s.params.platform
     assert gvo.reaction_time == 0.1  # the default
-    s.params.gvo = dc.replace(gvo, reaction_time=reaction_time)
+    s.params.gvo = dc.replace(gvo, trailing_reach=True, reaction_time=reaction_time)
     result = run_episode(s, "gvo_rrt", seed=0)
     t, x, y, _, v, _, px, py = result.trajectory.T
     steady = (t >= 8.0) & (t <= 10.0)

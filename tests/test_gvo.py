@@ -16,7 +16,19 @@ from drake_nav.messages import Tracks
 from drake_nav.params import GVOParams, PlatformParams
 from drake_nav.systems.gvo import GVOSelector
 
-GP, PL = GVOParams(), PlatformParams()
+#: Every addition to Algorithm 3 on, the paper's static range off (the defaults switch some
+#: of them off: docs/gvo.md): each test of an addition here switches it off against this.
+GP = dc.replace(
+    GVOParams(),
+    static_map=True,
+    turn_away=True,
+    trailing_reach=True,
+    brake_aware_fallback=True,
+    contact_fallback=True,
+    stale_stop=True,
+    path_static_range=False,
+)
+PL = PlatformParams()
 NO_TRACKS = (np.zeros((0, 4)), np.zeros((0, 4, 4)), np.zeros(0))
 ORIGIN = np.array([0.0, 0.0, 0.0])
 
@@ -618,14 +630,14 @@ def test_no_action_clear_keeps_the_most_time_in_hand_to_brake():
     """The six walkers, u* slow (0.1 m/s). An action's time in hand is its t_min less the
     v / a_max it takes to brake to rest from its speed. Where they start 2-3.5 m off, the
     paper's longest-lasting action (0.64 m/s, t_min 1.6 s) leaves more than t_c_th in hand,
-    and the default (``brake_aware_fallback`` on) takes it too. Where they start at 0.6 of
+    and with ``brake_aware_fallback`` on it is taken too. Where they start at 0.6 of
     that, the paper's (0.96 m/s, t_min 0.7 s) leaves 0.22 s, under t_c_th: the one taken
     instead has the most whole steps of time in hand of all (within dt of the best), is
     slower, and among those ties is the one nearest u*."""
     rows = SIX_WALKERS.copy()
     u_star = np.array([0.1, 0.0])
     t_c = derived_thresholds(GP, PL).t_c_th
-    assert GP.brake_aware_fallback  # the default
+    assert GP.brake_aware_fallback
     off = dc.replace(GP, brake_aware_fallback=False)
 
     paper = decide(np.zeros((0, 2)), u_star, tracks=people(*rows), params=off)
@@ -790,3 +802,38 @@ def test_person_escape_never_lets_the_robot_close_on_a_walker():
     tracks = person(-(PL.robot_radius + 0.3 + 0.02), 0.0, 1.0, 0.0, sv=0.02)
     on = decide(np.zeros((0, 2)), u_star=(0.0, 0.0), tracks=tracks)
     assert not on.accepted[np.abs(on.actions[:, 0]) < 1.0].any()
+
+
+def test_yield_speed_brakes_where_the_paper_dashes_ahead_of_a_crossing_walker():
+    """The robot at 0.8 m/s along +x; a walker 1 m ahead and 1.4 m to its left walks toward
+    its line at 1.1 m/s. Every arc no faster than now crosses the walker's predicted line;
+    the paper's nearest accepted action is a dash ahead of them. With ``yield_speed`` the
+    robot does not speed up, and braking (at a_max, the walker straight on) keeps clear."""
+    vel, walker = np.array([0.8, 0.0]), (1.0, 1.4, 0.0, -1.1)
+    tracks = person(*walker, sp=0.02, sv=0.05)
+    args = dict(velocity=vel, acceleration_window=GP.acceleration_window)
+    paper = gvo_decide(ORIGIN, vel.copy(), np.zeros((0, 2)), *tracks, GP, PL, **args)
+    assert not GP.yield_speed and paper.command[0] > vel[0] + 0.3  # the dash
+    on = dc.replace(GP, yield_speed=True)
+    d = gvo_decide(ORIGIN, vel.copy(), np.zeros((0, 2)), *tracks, on, PL, **args)
+    assert d.command[0] <= vel[0] + 1e-9
+    assert not d.accepted[d.actions[:, 0] > vel[0] + 1e-9].any()
+    # The physics, independent of the GVO: braking from 0.8 m/s at a_max to the command.
+    t = np.arange(0.0, 3.0, 0.001)
+    v = np.maximum(vel[0] - PL.a_max * t, d.command[0])
+    x = np.concatenate([[0.0], np.cumsum(v[:-1]) * 0.001])
+    gap = np.hypot(x - walker[0], walker[1] + walker[3] * t) - PL.robot_radius - 0.3
+    assert gap.min() > 0.0
+
+
+def test_yield_speed_keeps_the_paper_choice_where_no_person_rejects_a_slower_arc():
+    on = dc.replace(GP, yield_speed=True)
+    vel = np.array([0.8, 0.0])
+    args = dict(velocity=vel, acceleration_window=GP.acceleration_window)
+    wall = line((2.0, -1.0), (2.0, 1.0))
+    for tracks in (NO_TRACKS, person(-6.0, 5.0, 0.0, 0.0)):
+        for u_star in (np.array([1.2, 0.0]), np.array([0.8, 0.5])):
+            paper = gvo_decide(ORIGIN, u_star, wall, *tracks, GP, PL, **args)
+            d = gvo_decide(ORIGIN, u_star, wall, *tracks, on, PL, **args)
+            np.testing.assert_array_equal(d.command, paper.command)
+            assert d.mode == paper.mode

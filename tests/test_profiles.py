@@ -29,6 +29,7 @@ ADDITIONS_OFF = {
         "brake_aware_fallback": False,
         "contact_fallback": False,
         "hit_escape": False,
+        "yield_speed": False,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,
@@ -66,12 +67,33 @@ def test_the_paper_profile_switches_every_addition_off():
     assert (paper.planner.density, paper.planner.max_edge) == (8.0, 0.6)
 
 
-def test_default_profile_changes_nothing_and_defaults_keep_the_additions_on():
+#: What the backward elimination switched off or changed (docs/gvo.md), with the value it
+#: had before; written out here, not read from the profile under test.
+ELIMINATED = {
+    "tracker": {"accel_noise_std": (0.9, 0.6), "maneuver": (False, True)},
+    "gvo": {
+        "path_static_range": (True, False),
+        "brake_aware_fallback": (False, True),
+        "contact_fallback": (False, True),
+        "static_map": (False, True),
+        "turn_away": (False, True),
+        "trailing_reach": (False, True),
+    },
+}
+
+
+def test_default_profile_changes_nothing_and_the_defaults_are_the_eliminations():
     assert apply_profile(Params(), "default") == Params()
     gvo, tracker = GVOParams(), TrackerParams()
-    assert gvo.turn_away and gvo.trailing_reach and gvo.static_map and gvo.stale_stop
-    assert gvo.contact_fallback and gvo.brake_aware_fallback and not gvo.path_static_range
-    assert tracker.maneuver and tracker.reacquire
+    for section, values in ELIMINATED.items():
+        for field, (now, _) in values.items():
+            assert getattr(getattr(Params(), section), field) == now, f"{section}.{field}"
+    # Kept: the escape (by the elimination), the person margin and escape, the pose
+    # uncertainty, the free-space evidence, the bounded clearing (measured where their
+    # failures live), the stale-perception stop (the safe behaviour without scans), the
+    # tracker's re-acquisition (without it and the maneuver step a person's track is lost).
+    assert gvo.escape_speed == 0.1 and gvo.person_margin > 0 and gvo.person_escape
+    assert gvo.stale_stop and tracker.reacquire and tracker.free_space_evidence
     assert PlannerParams().as_paper() == dc.replace(
         PlannerParams(),
         **{
@@ -86,6 +108,20 @@ def test_default_profile_changes_nothing_and_defaults_keep_the_additions_on():
             )
         },
     )
+
+
+def test_the_before_elimination_profile_restores_the_earlier_defaults():
+    before = apply_profile(Params(), "before_elimination")
+    for section, values in ELIMINATED.items():
+        for field, (_, was) in values.items():
+            assert getattr(getattr(before, section), field) == was, f"{section}.{field}"
+    changed = {(s, f) for s, values in ELIMINATED.items() for f in values}
+    for section in ("tracker", "gvo", "planner", "clusterer", "follower"):
+        for f in dc.fields(getattr(Params(), section)):
+            if (section, f.name) not in changed:
+                assert getattr(getattr(before, section), f.name) == getattr(
+                    getattr(Params(), section), f.name
+                ), f"{section}.{f.name}"
 
 
 def test_paper_profile_sections_name_real_fields():
@@ -171,8 +207,8 @@ def test_crowd_model_overrides_set_the_scenarios_people_and_the_rest_its_paramet
     )
     assert (dut.crowd_model.kind, dut.crowd_model.rate_hz) == ("social_force", 40.0)
     assert dut.crowd_model.robot_visible  # untouched fields keep the scenario's values
-    assert math.isclose(dut.params.gvo.p_th, 0.3) and not dut.params.gvo.turn_away
-    assert s.crowd_model.kind == "scripted" and s.params.gvo.turn_away  # the original as loaded
+    assert math.isclose(dut.params.gvo.p_th, 0.3) and not dut.params.gvo.person_escape
+    assert s.crowd_model.kind == "scripted" and s.params.gvo.person_escape  # as loaded
     assert parse_override("crowd_model.robot_visible=false") == (
         "crowd_model",
         "robot_visible",

@@ -10,14 +10,35 @@ from drake_nav.algorithms.tracking import TrackState, reacquire, tracker_step
 from drake_nav.params import TrackerParams
 
 
+def _steady_state_std(accel_std: float, dt: float, noise: float) -> tuple[float, float]:
+    """Position and velocity std (m, m/s) per axis of the steady-state Kalman filter for the
+    white-acceleration constant-velocity model, one axis (F and Q written out by hand), from
+    the discrete algebraic Riccati equation of the prior covariance."""
+    from scipy.linalg import solve_discrete_are
+
+    F = np.array([[1.0, dt], [0.0, 1.0]])
+    Q = accel_std**2 * np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+    H, Rz = np.array([[1.0, 0.0]]), np.array([[noise**2]])
+    prior = solve_discrete_are(F.T, H.T, Q, Rz)
+    gain = prior @ H.T @ np.linalg.inv(H @ prior @ H.T + Rz)
+    post = (np.eye(2) - gain @ H) @ prior
+    return float(np.sqrt(post[0, 0])), float(np.sqrt(post[1, 1]))
+
+
 def test_constant_velocity_target_converges():
+    """After 60 scans (4 s) of fixes with 1 cm noise the estimate is within 3 steady-state
+    standard deviations of the truth (from the Riccati equation; the walk has no
+    acceleration, so the filter's errors are if anything smaller than it assumes), and its
+    covariance has come to that steady state."""
     rng = np.random.default_rng(3)
     v = np.array([0.8, -0.3])
     states = run_tracker([[np.array([1.0, 2.0]) + v * k * DT] for k in range(60)], rng)
     last = states[-1]
     assert len(last) == 1 and last.confirmed(P)[0] and last.moving[0]
-    np.testing.assert_allclose(last.x[0, 2:], v, atol=0.08)
-    np.testing.assert_allclose(last.x[0, :2], np.array([1.0, 2.0]) + v * 59 * DT, atol=0.03)
+    sp, sv = _steady_state_std(P.accel_noise_std, DT, 0.01)
+    np.testing.assert_allclose(last.x[0, 2:], v, atol=3 * sv)
+    np.testing.assert_allclose(last.x[0, :2], np.array([1.0, 2.0]) + v * 59 * DT, atol=3 * sp)
+    np.testing.assert_allclose(np.sqrt(np.diag(last.P[0])), [sp, sp, sv, sv], rtol=0.02)
 
 
 def test_static_target_never_moves():

@@ -181,6 +181,8 @@ def evaluate_actions(
                 away = escaping(xy[:, people_window], times[people_window], here, means)
                 inside_reach &= ~(away & trapped[None, :])[:, None, :]
         bad_d[:, people_window] = np.any(inside_reach, axis=2)
+        if params.yield_speed:
+            _yield_speed(bad_d, actions, u_star, velocity)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
     violated = bad_s | bad_d
     wv, ww = params.w_v, params.w_w
@@ -205,6 +207,16 @@ def evaluate_actions(
         covs=covs,
         radii=radii,
     )
+
+
+def _yield_speed(bad_d, actions, u_star, velocity) -> None:
+    """``yield_speed``: where a person's reach rejects an action no faster than the larger of
+    u*'s speed and the current one, every faster action is rejected (in place, from its first
+    step) too: the robot yields rather than speeding up to pass ahead."""
+    cap = max(float(u_star[0]), float(velocity[0]) if velocity is not None else -np.inf)
+    faster = actions[:, 0] > cap + 1e-9
+    if np.any(bad_d[~faster]):
+        bad_d[faster, 0] = True
 
 
 def paper_choice(ev: Evaluation) -> Choice:
