@@ -74,6 +74,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=true",)),
     "with_hit_escape": ("default", ("gvo.hit_escape=true",)),
     "with_yield_speed": ("default", ("gvo.yield_speed=true",)),
+    "with_static_range_reach": ("default", ("gvo.static_range_reach=true",)),
     # not an addition: the tracker's process noise calibrated on the development rooms
     "accel_noise_0.9": ("default", ("tracker.accel_noise_std=0.9",)),
 }

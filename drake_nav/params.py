@@ -453,6 +453,10 @@ class GVOParams(_Validated):
     # static obstacles considered can be suppressed"; off by default: the faster actions
     # reach farther than the cruise speed)
     path_static_range: bool = True
+    # with path_static_range, the static range still reaches as far as the fastest sampled
+    # action goes in t_s_th (False: the cruise speed's reach for every action, as the paper):
+    # dodging fast people faster than the cruise speed, the robot hit walls beyond that reach
+    static_range_reach: bool = False
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
         if self.t_c_th is not None and self.t_d_th is not None and self.t_c_th >= self.t_d_th:

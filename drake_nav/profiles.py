@@ -74,6 +74,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "static_margin": 0.0,
         "full_propagation": False,
         "path_static_range": True,
+        "static_range_reach": False,
     },
     "clusterer": {"pose_uncertainty": False, "bounded_clearing": False},
     "tracker": {

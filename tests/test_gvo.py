@@ -733,6 +733,55 @@ def test_path_static_range_shrinks_dis_sta_to_what_the_cruise_speed_reaches():
     assert gvo_decide(ORIGIN, u, wall, *NO_TRACKS, on, PL, cruise_speed=0.8).mode == "follow"
 
 
+def test_static_range_reach_checks_every_action_against_what_its_arc_reaches():
+    """With ``path_static_range`` and a path followed at 0.8 m/s, a robot already at 1.5 m/s
+    (dodging) samples the acceleration window's 0.9-1.6 m/s (0.3 s at 2 m/s^2). A wall 1.6
+    m ahead lies beyond the cruise speed's range (0.8 x 1.2 + 0.227 = 1.187 m, by hand), so
+    the paper's suppression accepts driving straight at it at 1.6 m/s (1.92 m in t_s_th =
+    1.2 s: into it). With ``static_range_reach`` the range is the fastest action's (1.6 x
+    1.2 + 0.227 = 2.147 m) and every accepted action's arc keeps the robot radius + static
+    margin from the wall over t_s_th (checked here on the arcs, not on the GVO's grid)."""
+    paper = dc.replace(GP, path_static_range=True, static_range_reach=False)
+    on = dc.replace(paper, static_range_reach=True)
+    assert derived_thresholds(on, PL, 0.8).dis_sta == pytest.approx(0.8 * 1.2 + 0.227)
+    assert derived_thresholds(on, PL, 0.8, 1.6).dis_sta == pytest.approx(1.6 * 1.2 + 0.227)
+    assert derived_thresholds(paper, PL, 0.8, 1.6).dis_sta == pytest.approx(0.8 * 1.2 + 0.227)
+    assert derived_thresholds(on, PL, 0.8, 0.5).dis_sta == pytest.approx(0.8 * 1.2 + 0.227)
+    wall = line([1.6, -3.0], [1.6, 3.0], n=1200)
+    limit = PL.robot_radius + GP.static_margin
+    times = np.arange(1, 13) * 0.1  # t_s_th = 1.2 s
+
+    def reaches_wall(action) -> bool:
+        xy = arc_poses(ORIGIN, np.array([[action[0]]]), np.array([[action[1]]]), times[None])
+        gaps = np.linalg.norm(xy[0, :, None, :2] - wall[None], axis=2)
+        return bool(gaps.min() < limit - 0.01)
+
+    kwargs = dict(velocity=np.array([1.5, 0.0]), acceleration_window=0.3, cruise_speed=0.8)
+    u = np.array([1.6, 0.0])
+    off = gvo_decide(ORIGIN, u, wall, *NO_TRACKS, paper, PL, **kwargs)
+    assert off.mode == "follow" and reaches_wall(off.command)  # into the wall
+    d = gvo_decide(ORIGIN, u, wall, *NO_TRACKS, on, PL, **kwargs)
+    assert d.mode == "avoid" and d.accepted.any()
+    for action in d.actions[d.accepted]:
+        assert not reaches_wall(action), action
+    assert not reaches_wall(d.command)
+    # Without a path (no suppression) the switch changes nothing.
+    plain = gvo_decide(
+        ORIGIN, u, wall, *NO_TRACKS, on, PL, velocity=kwargs["velocity"], acceleration_window=0.3
+    )
+    ref = gvo_decide(
+        ORIGIN,
+        u,
+        wall,
+        *NO_TRACKS,
+        paper,
+        PL,
+        velocity=kwargs["velocity"],
+        acceleration_window=0.3,
+    )
+    np.testing.assert_array_equal(plain.accepted, ref.accepted)
+
+
 def _selector_inputs(dut, context, u_star, tracks):
     dut.GetInputPort("reference_action").FixValue(context, u_star)
     dut.GetInputPort("robot_pose").FixValue(context, ORIGIN)

@@ -129,11 +129,11 @@ def evaluate_actions(
     the robot is already inside the static margin), ``person_margin``, the time headways and
     the trailing reach (each widens the person reach).
     """
-    th = derived_thresholds(params, platform, cruise_speed)
-    horizon = max(th.t_s_th, th.t_d_th)
-    times = np.arange(1, int(np.ceil(horizon / params.dt)) + 1) * params.dt
     window = acceleration_box(platform, velocity, acceleration_window)
     actions = sample_actions(u_star, platform, params.n_actions, window)
+    th = derived_thresholds(params, platform, cruise_speed, float(np.max(np.abs(actions[:, 0]))))
+    horizon = max(th.t_s_th, th.t_d_th)
+    times = np.arange(1, int(np.ceil(horizon / params.dt)) + 1) * params.dt
     here = np.asarray(pose[:2], float)
     limit = platform.robot_radius + params.static_margin
     field = StaticDistanceField(pts, here, th.dis_sta)

@@ -20,7 +20,9 @@ class Thresholds:
     dis_sta: float
 
 
-def derived_thresholds(params, platform, cruise_speed: float | None = None) -> Thresholds:
+def derived_thresholds(
+    params, platform, cruise_speed: float | None = None, fastest: float | None = None
+) -> Thresholds:
     """Thresholds left at None derived from the platform's limits (the paper: "all the
     thresholds in this model depend on the kinematic constraints of the robot").
 
@@ -31,7 +33,10 @@ def derived_thresholds(params, platform, cruise_speed: float | None = None) -> T
     dis_sta = v_max t_s_th + robot radius + static margin (nothing farther can be reached);
     with ``params.path_static_range`` and a planned path followed at ``cruise_speed`` (m/s),
     cruise_speed t_s_th + robot radius + static margin (the paper: "provided with a reference
-    path, the range of static obstacles considered can be suppressed").
+    path, the range of static obstacles considered can be suppressed"), and with
+    ``params.static_range_reach`` and the ``fastest`` sampled action's speed (m/s) given, at
+    least what that action reaches (no action is checked against fewer points than its arc
+    reaches).
     """
     t_stop = platform.v_max / platform.a_max
     t_s = params.t_s_th if params.t_s_th is not None else 1.5 * t_stop
@@ -40,6 +45,8 @@ def derived_thresholds(params, platform, cruise_speed: float | None = None) -> T
     reach_speed = platform.v_max
     if params.path_static_range and cruise_speed is not None:
         reach_speed = min(float(cruise_speed), platform.v_max)
+        if params.static_range_reach and fastest is not None:
+            reach_speed = min(max(reach_speed, float(fastest)), platform.v_max)
     dis = (
         params.dis_sta
         if params.dis_sta is not None

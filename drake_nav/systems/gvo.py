@@ -140,7 +140,10 @@ class GVOSelector(LeafSystem):
             static_map: StaticMap = self.GetInputPort("static_map").Eval(context)
             if static_map.t >= 0:
                 cells = static_map.occupied_points()
-                reach = derived_thresholds(self._params, self._platform, self._cruise).dis_sta
+                # (as far as any action may reach: the evaluation keeps what its own reach)
+                reach = derived_thresholds(
+                    self._params, self._platform, self._cruise, self._platform.v_max
+                ).dis_sta
                 near = np.sum((cells - np.asarray(pose[:2])) ** 2, axis=1) <= reach**2
                 points = np.vstack([np.asarray(points, float).reshape(-1, 2), cells[near]])
         use = tracks.confirmed
