@@ -322,6 +322,9 @@ class PlannerParams(_Validated):
     # the berth is kept only by a path at most this many times as long as the path without it
     # (else the plan is made without it: a berth where it costs a detour, not a maze's way round)
     berth_detour: float = num(1.1, ge=1.0)
+    # the berth-keeping search's share of a replan's sample_budget (the plain search, which
+    # follows where it finds no short path, has what is left, at least a quarter)
+    berth_share: float = num(0.5, gt=0.0, le=1.0)
     seed: int = num(0, ge=0)  # offset added to the episode seed for the planner's draws
 
     #: The switches of the additions to Algorithm 1 and their values in the paper's planner.

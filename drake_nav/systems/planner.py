@@ -144,7 +144,8 @@ class RRTStarPlanner(LeafSystem):
     path from there has.
 
     The searches of one replan (berth, plain, turn in place) share ``sample_budget``: the
-    berth search half of it, the others what is left, each at least a quarter; a replan's
+    berth search ``berth_share`` of it (half by default), the others what is left, each at
+    least a quarter; a replan's
     time is bounded by a count, so a seed still fixes it. Each plan's source (where its path
     came from, ``messages.PATH_SOURCES``) rides on the path and in the stats.
 
@@ -495,11 +496,11 @@ class RRTStarPlanner(LeafSystem):
         def plan(grid: ClearanceMap, turned: bool):
             # The same draws for every search of this replan: each one is made once. The
             # searches share the replan's sample_budget: a berth search (a plain one may
-            # follow) half of it, the others what is left, each at least a quarter.
+            # follow) berth_share of it, the others what is left, each at least a quarter.
             nonlocal spent
             key = (grid is berth_map, turned)
             if key not in made:
-                share = 0.5 if grid is berth_map else 1.0
+                share = self._params.berth_share if grid is berth_map else 1.0
                 left = max(int(share * (budget - spent)), budget // 4)
                 made[key] = plan_path(
                     pose,
