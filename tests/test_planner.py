@@ -302,6 +302,34 @@ def test_planner_keeps_the_berth_only_within_its_detour_budget():
         dc.replace(P.planner, berth_detour=0.9)
 
 
+def test_the_berth_search_draws_its_share_of_the_replan_budget(monkeypatch):
+    """A person on the straight way of an empty room, the berth kept (as above): the berth
+    search is made with berth_share x sample_budget samples (3000 of 6000 by default, 1500
+    with a quarter), and a share outside (0, 1] is refused by name."""
+    s = load_scenario("empty_room")
+    budgets = []
+    real = drake_nav.systems.planner.plan_path
+
+    def counted(*args, **kwargs):
+        budgets.append(args[3].sample_budget)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(drake_nav.systems.planner, "plan_path", counted)
+    for share, expected in ((None, 3000), (0.25, 1500)):
+        params = dc.replace(P.planner, standing_berth=1.0, berth_detour=1.2, sample_budget=6000)
+        if share is not None:
+            params = dc.replace(params, berth_share=share)
+        budgets.clear()
+        dut, context, _ = _planner_on(
+            _with_person(s, (5.0, 4.0), 0.0), s.robot.start, s.robot.goal, params
+        )
+        stats = dut.GetOutputPort("planner_stats").Eval(context)
+        assert stats.berths == (True,)
+        assert budgets[0] == expected
+    with pytest.raises(ValueError, match="berth_share"):
+        dc.replace(P.planner, berth_share=0.0)
+
+
 def test_planner_skips_a_berth_search_that_could_not_be_within_its_budget(monkeypatch):
     """A person stands in the gap on the straight way; kept 1 m off, the only way is the far
     gap (about 10.2 m against 8.0). length_bound says so before the search: the planner makes
