@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from drake_nav.backends import BACKENDS, run_jobs
+from drake_nav.provenance import package_code
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.results_file import (
     _METRICS,
@@ -82,6 +83,7 @@ class BenchJob:
     overrides: tuple = ()  # SECTION.FIELD=VALUE strings applied after it (fixed and swept)
     sweep: tuple = ()  # this episode's combination of swept values: ((field, value), ...)
     scans: bool = False  # keep the episode's lidar scans (runs/.../scans.npz)
+    code: str = ""  # the sha256 of the code the bench started with (provenance.package_code)
 
     @property
     def key(self) -> tuple:
@@ -171,6 +173,16 @@ def _run_job(job: BenchJob, runs_dir: str | None) -> dict:
     from drake_nav.episode import run_episode, write_episode
 
     start = time.perf_counter()
+    if job.code:
+        mine = package_code()
+        if mine["sha256"] != job.code:
+            return _error_row(
+                job,
+                f"this worker's drake_nav ({mine['path']}, code sha256 {mine['sha256'][:12]}) "
+                f"is not the code the bench started with (sha256 {job.code[:12]}): another "
+                "copy comes first on sys.path, or the files changed while the bench ran",
+                0.0,
+            )
     try:
         scenario = load_scenario(job.source)
         result = run_episode(
@@ -248,17 +260,19 @@ def _check_manifest(
     overrides=(),
     sweep=(),
     params: dict | None = None,
+    code: dict | None = None,
 ) -> dict:
     """Check DIR/bench.json against this bench (scenario digests, profile, fixed overrides,
-    the swept fields, where recorded the parameters each scenario ran with; a sweep may gain
-    values, not fields) and rewrite it. params: {scenario name: _params_digest}."""
+    the swept fields, where recorded the parameters each scenario ran with and the code; a
+    sweep may gain values, not fields) and rewrite it. params: {scenario name:
+    _params_digest}; code: :func:`~drake_nav.provenance.package_code`."""
     manifest_path = out / "bench.json"
     digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
     for name, digest in (params or {}).items():
         digests[name]["params_sha256"] = digest
     config = {"profile": profile, "overrides": list(overrides)}
     swept = {name: list(values) for name, values in sweep}
-    old, old_config, old_sweep = {}, None, {}
+    old, old_config, old_sweep, old_code = {}, None, {}, None
     if manifest_path.exists():
         try:
             manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
@@ -272,6 +286,9 @@ def _check_manifest(
             old_sweep = manifest.get("sweep", {})
             if not isinstance(old_sweep, dict):
                 raise TypeError("sweep is not a mapping")
+            old_code = manifest.get("code")
+            if old_code is not None and not isinstance(old_code, dict):
+                raise TypeError("code is not a mapping")
         except (ValueError, KeyError, TypeError) as e:
             raise ConfigError(
                 str(manifest_path),
@@ -300,6 +317,15 @@ def _check_manifest(
             f"holds a sweep over {was}, not over {now}; use --force to discard it or "
             "another --out",
         )
+    if not force and old and old_code and code and old_code.get("sha256") != code["sha256"]:
+        raise ConfigError(
+            None,
+            "--out",
+            str(out),
+            f"holds results of other drake_nav code (sha256 {str(old_code.get('sha256'))[:12]}"
+            f" from {old_code.get('path')}; this is {code['sha256'][:12]} from "
+            f"{code['path']}); use --force to discard them or another --out",
+        )
     if not force:
         for name, info in digests.items():
             if name in old and old[name].get("sha256") != info["sha256"]:
@@ -323,6 +349,8 @@ def _check_manifest(
     for name, values in old_sweep.items():  # the values ever run stay listed
         swept[name] = list(dict.fromkeys([*values, *swept.get(name, [])]))
     manifest = {"version": 3, **config, "sweep": swept, "scenarios": merged}
+    if code is not None:
+        manifest["code"] = code
     _write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")
     return merged
 
@@ -391,11 +419,12 @@ def run_bench(
     params = {s.name: _params_digest(configure_scenario(s, profile, sweep.fixed)) for s in loaded}
     out = _prepare_out(Path(out), force)
     swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
-    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values, params)
+    code = package_code()
+    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values, params, code)
     results_path = out / "results.csv"
     rows = _read_resumed(results_path, sweep.fields, stream)
     wanted = [
-        BenchJob(s.name, s.source, m, seed, profile, sweep.overrides(c), c, scans)
+        BenchJob(s.name, s.source, m, seed, profile, sweep.overrides(c), c, scans, code["sha256"])
         for c in combinations
         for seed in range(first_seed, first_seed + runs)
         for s in loaded

@@ -375,3 +375,69 @@ def test_results_of_an_earlier_version_are_named_as_such(tmp_path):
     path.write_text(",".join(c for c in RESULT_COLUMNS if c != "profile") + "\n")
     with pytest.raises(Exception, match="written by an earlier drake-nav"):
         read_results(path)
+
+
+def test_the_code_digest_covers_every_file_name_and_byte_in_either_layout(tmp_path):
+    """code_digest changes with a byte or a name, not with compiled files; the package's
+    digest is the same where the models sit inside it (an installed wheel) as beside it (the
+    source tree), by a copy made here in the installed layout."""
+    import shutil
+
+    from drake_nav.provenance import PACKAGE, _files, code_digest, package_code
+    from drake_nav.resources import models_dir
+
+    tree = tmp_path / "tree"
+    (tree / "sub" / "__pycache__").mkdir(parents=True)
+    (tree / "a.py").write_text("x = 1\n")
+    (tree / "sub" / "b.yaml").write_text("k: v\n")
+    base = code_digest(_files(tree))
+    (tree / "sub" / "__pycache__" / "b.cpython-311.pyc").write_bytes(b"\0")
+    assert code_digest(_files(tree)) == base
+    (tree / "a.py").write_text("x = 2\n")
+    assert code_digest(_files(tree)) != base
+    (tree / "a.py").write_text("x = 1\n")
+    assert code_digest(_files(tree)) == base
+    (tree / "a.py").rename(tree / "c.py")
+    assert code_digest(_files(tree)) != base
+
+    installed = tmp_path / "site" / "drake_nav"
+    shutil.copytree(PACKAGE, installed, ignore=shutil.ignore_patterns("__pycache__"))
+    if not (installed / "models").exists():
+        shutil.copytree(models_dir(), installed / "models")
+    assert code_digest(_files(installed)) == package_code()["sha256"]
+
+
+def test_bench_records_its_code_and_refuses_to_resume_with_other_code(
+    small, tmp_path, monkeypatch
+):
+    """bench.json records the digest and path of the drake_nav code the bench ran; a resume
+    with other code (the digest made to differ, as an edited file would) is refused, naming
+    both; --force starts over with the new code."""
+    import drake_nav.bench as bench
+    from drake_nav.provenance import package_code
+
+    out = tmp_path / "bench"
+    args = dict(runs=1, jobs=1, out=out, figures=False, progress=False)
+    run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
+    assert json.loads((out / "bench.json").read_text())["code"] == package_code()
+    other = {"path": "/elsewhere/drake_nav", "sha256": "f" * 64}
+    monkeypatch.setattr(bench, "package_code", lambda: other)
+    with pytest.raises(Exception, match="holds results of other drake_nav code .*ffffffffffff"):
+        run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
+    again = run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, force=True, **args)
+    assert again["ran"] == 1
+    assert json.loads((out / "bench.json").read_text())["code"] == other
+
+
+def test_a_worker_whose_code_is_not_the_benchs_runs_no_episode(small):
+    """The episode runner compares the worker's code with the bench's first: a worker that
+    imported another copy (or files that changed since the bench started) gives an error
+    row saying so, and simulates nothing."""
+    from drake_nav.bench import BenchJob, _run_job
+    from drake_nav.provenance import package_code
+
+    job = BenchJob("small", str(small), "gvo", 0, code="0" * 64)
+    row = _run_job(job, None)
+    assert row["outcome"] == "error" and row["sim_time_s"] is None
+    assert "is not the code the bench started with" in row["error"]
+    assert package_code()["path"] in row["error"]
