@@ -459,6 +459,7 @@ class GVOParams(_Validated):
     # with path_static_range, the static range still reaches as far as the fastest sampled
     # action goes in t_s_th (False: the cruise speed's reach for every action, as the paper):
     # dodging fast people faster than the cruise speed, the robot hit walls beyond that reach
+    # (off: measured on fresh seeds, as many collisions above 0.1 m/s; docs/gvo.md)
     static_range_reach: bool = False
 
     def _relations(self) -> Iterator[tuple[str, Any, str]]:
