@@ -422,7 +422,7 @@ def test_bench_records_its_code_and_refuses_to_resume_with_other_code(
     assert json.loads((out / "bench.json").read_text())["code"] == package_code()
     other = {"path": "/elsewhere/drake_nav", "sha256": "f" * 64}
     monkeypatch.setattr(bench, "package_code", lambda: other)
-    with pytest.raises(Exception, match="holds results of other drake_nav code .*ffffffffffff"):
+    with pytest.raises(Exception, match=r"holds results of other drake_nav code .*ffffffffffff"):
         run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, **args)
     again = run_bench([str(small)], ["gvo"], runner=_row_without_an_episode, force=True, **args)
     assert again["ran"] == 1
