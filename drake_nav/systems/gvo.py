@@ -140,7 +140,7 @@ class GVOSelector(LeafSystem):
             static_map: StaticMap = self.GetInputPort("static_map").Eval(context)
             if static_map.t >= 0:
                 cells = static_map.occupied_points()
-                # (as far as any action may reach: the evaluation keeps what its own reach)
+                # (as far as any action may reach; the evaluation keeps what it needs)
                 reach = derived_thresholds(
                     self._params, self._platform, self._cruise, self._platform.v_max
                 ).dis_sta

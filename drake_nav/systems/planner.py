@@ -145,9 +145,9 @@ class RRTStarPlanner(LeafSystem):
 
     The searches of one replan (berth, plain, turn in place) share ``sample_budget``: the
     berth search ``berth_share`` of it (half by default), the others what is left, each at
-    least a quarter; a replan's
-    time is bounded by a count, so a seed still fixes it. Each plan's source (where its path
-    came from, ``messages.PATH_SOURCES``) rides on the path and in the stats.
+    least a quarter; a replan's time is bounded by a count, so a seed still fixes it. Each
+    plan's source (where its path came from, ``messages.PATH_SOURCES``) rides on the path and
+    in the stats.
 
     .. pydrake_system::
 
