@@ -24,6 +24,7 @@ import os
 import shutil
 import tarfile
 import tempfile
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -129,7 +130,11 @@ def _pool_pass(batch, runner, on_row, error_row, workers, runs_dir) -> tuple[lis
     pool = cf.ProcessPoolExecutor(
         max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(started,)
     )
-    lost = []
+    lost, keys, done = [], set(), threading.Event()
+    # The starts are read as they come: a pipe holds about 64 kB, and workers whose
+    # announcements nobody reads block there, with the parent waiting for their results.
+    reader = threading.Thread(target=_collect, args=(started, keys, done), daemon=True)
+    reader.start()
     try:
         futures = {pool.submit(_announced, runner, job, runs_dir): job for job in batch}
         for fut in cf.as_completed(futures):
@@ -145,11 +150,24 @@ def _pool_pass(batch, runner, on_row, error_row, workers, runs_dir) -> tuple[lis
     except BaseException:
         _stop_pool(pool)
         raise
+    finally:
+        done.set()
     pool.shutdown(wait=True, cancel_futures=True)
-    keys = set()
-    while not started.empty():
-        keys.add(started.get())
+    reader.join()
     return lost, keys
+
+
+def _collect(started, keys: set, done: threading.Event) -> None:
+    """Add every key announced on ``started`` to ``keys`` until ``done`` is set and nothing is
+    left to read (polled: a worker killed while writing may hold the queue's lock, so no
+    sentinel is put after the workers)."""
+    while True:
+        if not started.empty():
+            keys.add(started.get())
+        elif done.is_set():
+            return
+        else:
+            done.wait(0.05)
 
 
 def _run_processes(todo, runner, on_row, error_row, jobs, runs_dir) -> None:

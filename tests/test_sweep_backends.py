@@ -2,6 +2,7 @@
 columns and resume rules; a worker lost mid-episode; Ctrl-C; the same rows on both backends."""
 
 import csv
+import dataclasses
 import json
 import os
 import signal
@@ -54,6 +55,29 @@ def seed_3_always_dies(job, runs_dir):
         os._exit(9)
     time.sleep(0.05)
     return _fake_row(job)
+
+
+@dataclasses.dataclass(frozen=True)
+class _KeyJob:
+    """A job of run_jobs with nothing but its key."""
+
+    key: str
+
+
+def echo_key(job, runs_dir):
+    return {"key": job.key}
+
+
+#: Runs 40 jobs of 8 kB keys on two workers: 320 kB of start announcements, five times what a
+#: pipe holds, and prints how many rows came back.
+_MANY_STARTS = """
+import test_sweep_backends as t
+from drake_nav.backends import run_jobs
+rows = []
+jobs = [t._KeyJob(f"{i:04d}" + "k" * 8000) for i in range(40)]
+run_jobs(jobs, t.echo_key, lambda job, row: rows.append(row["key"]), None, jobs=2)
+print(len(rows), len(set(rows)))
+"""
 
 
 # --- sweeps ---------------------------------------------------------------------------------
@@ -227,6 +251,27 @@ def test_ctrl_c_stops_the_bench_and_its_workers(small, tmp_path):
     assert not running(), f"workers left running: {running()}"
     rows, bad = read_results(results)
     assert not bad and 1 <= len(rows) < 40
+
+
+@pytest.mark.slow
+def test_many_episodes_never_fill_the_workers_announcement_pipe():
+    """The workers announce each start to the parent on a pipe (about 64 kB): read only at the
+    end, a bench of some 700 episodes stopped for good, every worker blocked writing to it."""
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _MANY_STARTS],
+        cwd=Path(__file__).parent,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        out, err = proc.communicate(timeout=600)  # a hang, not a time: it runs in seconds
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail("run_jobs hung with 320 kB of start announcements")
+    assert proc.returncode == 0, err
+    assert out.split() == ["40", "40"]
 
 
 def test_the_ray_backend_needs_ray_and_says_how_to_install_it(monkeypatch, capsys, tmp_path):
