@@ -287,10 +287,10 @@ class PlannerParams(_Validated):
     # far map grows a cell at a time, and the planner replanned at every scan for each cell
     blocked_lookahead: float | None = num(None, gt=0.0)
     # a path is not blocked for coming as near the map as the robot already stands (less half a
-    # cell; False: the limit holds from the robot's own place on, see docs/planner.md): a
-    # robot standing nearer a wall than the limit replanned "blocked" at every scan, since
-    # every path from there starts that near
-    blocked_own_clearance: bool = False
+    # cell; False, as in the paper profile: the limit holds from the robot's own place on; on
+    # by default, measured, see docs/planner.md): a robot standing nearer a wall than the limit
+    # replanned "blocked" at every scan, since every path from there starts that near
+    blocked_own_clearance: bool = True
     # m, extra clearance the path keeps from cells a standing person marked (addition, 0 in the
     # paper profile: people who stand may walk off, and a path brushing one was walked into;
     # dropped where no path keeps it)

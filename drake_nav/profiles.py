@@ -88,9 +88,11 @@ PAPER: dict[str, dict[str, Any]] = {
 }
 
 #: The defaults before the backward elimination (docs/gvo.md): the values it switched off or
-#: changed, restored. Every result measured before it was run with these.
+#: changed, and those changed since, restored. Every result measured before it was run with
+#: these.
 BEFORE_ELIMINATION: dict[str, dict[str, Any]] = {
     "tracker": {"accel_noise_std": 0.6, "maneuver": True},
+    "planner": {"blocked_own_clearance": False},
     "gvo": {
         "path_static_range": False,
         "brake_aware_fallback": True,

@@ -71,6 +71,8 @@ def test_the_paper_profile_switches_every_addition_off():
 #: had before; written out here, not read from the profile under test.
 ELIMINATED = {
     "tracker": {"accel_noise_std": (0.9, 0.6), "maneuver": (False, True)},
+    # not by the elimination: switched on after it (docs/planner.md)
+    "planner": {"blocked_own_clearance": (True, False)},
     "gvo": {
         "path_static_range": (True, False),
         "brake_aware_fallback": (False, True),
