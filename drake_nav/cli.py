@@ -19,6 +19,7 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -289,8 +290,19 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+class Terminated(BaseException):
+    """SIGTERM (e.g. ``kill PID``) during a bench: raised in the main thread, so the worker
+    pool is stopped as on Ctrl-C (its workers would otherwise run on)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from drake_nav.bench import run_bench
+
+    signal.signal(signal.SIGTERM, _terminate)
 
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     report = run_bench(
@@ -611,6 +623,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("drake-nav: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("drake-nav: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except BrokenPipeError:  # e.g. `drake-nav ... | head`: the reader went away
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

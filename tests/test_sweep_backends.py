@@ -224,7 +224,11 @@ def test_an_episode_that_always_kills_its_worker_becomes_an_error_row(small, tmp
 
 
 @pytest.mark.slow
-def test_ctrl_c_stops_the_bench_and_its_workers(small, tmp_path):
+@pytest.mark.parametrize(
+    "sig, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")]
+)
+def test_ctrl_c_or_kill_stops_the_bench_and_its_workers(small, tmp_path, sig, status, word):
+    """Ctrl-C (SIGINT) or ``kill`` (SIGTERM) of the bench's process stops its workers too."""
     out = tmp_path / "bench"
     cmd = [sys.executable, "-m", "drake_nav.cli", "bench", str(small), "--methods", "gvo,dwa"]
     cmd += ["--runs", "20", "--jobs", "2", "--out", str(out), "--no-figures", "--quiet"]
@@ -234,10 +238,10 @@ def test_ctrl_c_stops_the_bench_and_its_workers(small, tmp_path):
     while not (results.exists() and len(results.read_text().splitlines()) >= 2):
         assert proc.poll() is None and time.monotonic() < deadline, "no row was written"
         time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGINT)
+    os.kill(proc.pid, sig)
     _out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "interrupted" in err
+    assert proc.returncode == status, err
+    assert word in err
 
     def running():  # the session's processes that are not zombies (exited, not yet reaped)
         ps = subprocess.run(
