@@ -73,6 +73,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),
     "no_blocked_own_clearance": ("default", ("planner.blocked_own_clearance=false",)),
     "with_hit_escape": ("default", ("gvo.hit_escape=true",)),
+    "with_longest_speed_cap": ("default", ("gvo.longest_speed_cap=true",)),
     "with_yield_speed": ("default", ("gvo.yield_speed=true",)),
     "with_static_range_reach": ("default", ("gvo.static_range_reach=true",)),
     # not an addition: the tracker's process noise calibrated on the development rooms

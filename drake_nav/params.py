@@ -419,6 +419,11 @@ class GVOParams(_Validated):
     # paper): walkers ahead who turned back toward the robot hit it at speed
     trailing_reach: bool = False
     reaction_time: float = num(0.1, ge=0.0, le=2.0)  # s, the trailing reach's reaction (chosen)
+    # where no action is safe, the longest-lasting one no faster than the robot goes now or u*
+    # asks (False: any speed, as the paper): the longest-lasting arc is most often the
+    # fastest, and in a crowd the robot sped up to v_max to outrun walkers it could not brake
+    # for when the prediction failed (1.04 m/s into a walker)
+    longest_speed_cap: bool = False
     # where no action is safe and the longest-lasting one leaves less than t_c_th to brake to
     # rest from its speed before its first violation, the one with the most such time in hand
     # (False: the longest-lasting, as the paper): that is most often the fastest arc, and it

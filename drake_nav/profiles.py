@@ -66,6 +66,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "brake_aware_fallback": False,
         "contact_fallback": False,
         "hit_escape": False,
+        "longest_speed_cap": False,
         "yield_speed": False,
         "stale_stop": False,
         "headway": 0.0,

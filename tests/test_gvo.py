@@ -581,6 +581,29 @@ def test_hit_escape_never_goes_faster_than_now_or_than_asked():
     np.testing.assert_array_equal(slow.command, off.command)
 
 
+def test_longest_speed_cap_takes_the_longest_lasting_arc_no_faster_than_now_or_asked():
+    """A walker crossing 1.5 m ahead from the left of a robot at 0.8 m/s: no action keeps the
+    margins, and the paper's longest-lasting arc speeds up to 1.4 m/s. With
+    ``longest_speed_cap`` the choice is the longest-lasting of the arcs no faster than 0.8
+    m/s (now and u*), and the robot goes no faster than it does."""
+    tracks = person(1.5, 1.5, -0.5, -1.2, sp=0.1, sv=0.14)
+    gp = dc.replace(GP, brake_aware_fallback=False, contact_fallback=False)
+    args = dict(velocity=np.array([0.8, 0.0]), acceleration_window=GP.acceleration_window)
+    u_star = np.array([0.8, 0.0])
+    off = gvo_decide(ORIGIN, u_star, np.zeros((0, 2)), *tracks, gp, PL, **args)
+    assert not off.accepted.any() and "longest" in off.reason
+    assert off.command[0] > 1.2
+    on = gvo_decide(
+        ORIGIN, u_star, np.zeros((0, 2)), *tracks, dc.replace(gp, longest_speed_cap=True), PL,
+        **args,
+    )  # fmt: skip
+    assert "no faster than now or u*" in on.reason
+    assert on.command[0] <= 0.8 + 1e-9
+    slow = on.actions[:, 0] <= 0.8 + 1e-9
+    assert on.chosen_t_min == pytest.approx(on.t_min[slow].max())
+    assert on.chosen_t_min < off.chosen_t_min  # it gives up time for speed
+
+
 def test_hit_escape_keeps_the_paper_choice_where_standing_is_safe():
     """A walker crossing 1 m ahead of the robot (at 0.8 m/s) would pass a robot standing
     here: the choice is the same with or without ``hit_escape``."""

@@ -29,6 +29,7 @@ ADDITIONS_OFF = {
         "brake_aware_fallback": False,
         "contact_fallback": False,
         "hit_escape": False,
+        "longest_speed_cap": False,
         "yield_speed": False,
         "stale_stop": False,
         "headway": 0.0,

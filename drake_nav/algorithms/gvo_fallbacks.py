@@ -1,6 +1,6 @@
 """The GVO's fallbacks beyond the paper, each a ``GVOParams`` switch, applied after the paper's
-choice in the order of :data:`FALLBACKS`: :func:`turn_away`, :func:`brake_aware_fallback`,
-:func:`contact_fallback`, :func:`hit_escape`.
+choice in the order of :data:`FALLBACKS`: :func:`turn_away`, :func:`longest_speed_cap`,
+:func:`brake_aware_fallback`, :func:`contact_fallback`, :func:`hit_escape`.
 """
 
 import numpy as np
@@ -15,6 +15,7 @@ __all__ = [
     "brake_aware_fallback",
     "contact_fallback",
     "hit_escape",
+    "longest_speed_cap",
     "turn_away",
 ]
 
@@ -37,6 +38,21 @@ def turn_away(ev: Evaluation, choice: Choice, pose, u_star, params, platform, ve
         pose, u_star, ev.actions, ev.accepted, cost, choice.k, ev.points, ev.d_here, ev.limit
     )
     return None if turn is None else Choice(turn[0], "nearest", turn[1])
+
+
+def longest_speed_cap(ev: Evaluation, choice: Choice, pose, u_star, params, platform, velocity):
+    """``longest_speed_cap``: where no action is safe and the longest-lasting one is faster than
+    the robot goes now or u* asks, the longest-lasting of those no faster (among the ties, t_min
+    being a multiple of dt, the nearest u*)."""
+    if choice.rule != "longest":
+        return None
+    now = float(velocity[0]) if velocity is not None and np.isfinite(velocity[0]) else 0.0
+    slow = ev.actions[:, 0] <= max(now, float(u_star[0]), 0.0) + 1e-9
+    if slow[choice.k] or not slow.any():
+        return None
+    longest = slow & (ev.t_min >= ev.t_min[slow].max() - 1e-9)
+    k = int(np.flatnonzero(longest)[np.argmin(ev.to_ref[longest])])
+    return Choice(k, "longest", "no safe action: the longest-lasting one no faster than now or u*")
 
 
 def brake_aware_fallback(ev: Evaluation, choice: Choice, pose, u_star, params, platform, velocity):
@@ -135,6 +151,7 @@ def hit_escape(ev: Evaluation, choice: Choice, pose, u_star, params, platform, v
 #: replace the choice so far; the paper's stop rule is applied after them.
 FALLBACKS = (
     ("turn_away", turn_away),
+    ("longest_speed_cap", longest_speed_cap),
     ("brake_aware_fallback", brake_aware_fallback),
     ("contact_fallback", contact_fallback),
     ("hit_escape", hit_escape),
