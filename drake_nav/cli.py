@@ -21,6 +21,7 @@ import math
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -302,25 +303,30 @@ def _terminate(signum, frame) -> None:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from drake_nav.bench import run_bench
 
-    signal.signal(signal.SIGTERM, _terminate)
-
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    report = run_bench(
-        args.scenario,
-        methods=methods,
-        runs=args.runs,
-        jobs=args.jobs,
-        out=args.out,
-        first_seed=args.first_seed,
-        force=args.force,
-        figures=not args.no_figures,
-        progress=not args.quiet,
-        profile=args.profile,
-        overrides=args.set,
-        backend=args.backend,
-        address=args.address,
-        scans=args.scans,
-    )
+    # (only the main thread may set a handler; the earlier one is restored after the bench)
+    main_thread = threading.current_thread() is threading.main_thread()
+    before = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
+    try:
+        report = run_bench(
+            args.scenario,
+            methods=methods,
+            runs=args.runs,
+            jobs=args.jobs,
+            out=args.out,
+            first_seed=args.first_seed,
+            force=args.force,
+            figures=not args.no_figures,
+            progress=not args.quiet,
+            profile=args.profile,
+            overrides=args.set,
+            backend=args.backend,
+            address=args.address,
+            scans=args.scans,
+        )
+    finally:
+        if main_thread and before is not None:
+            signal.signal(signal.SIGTERM, before)
     out = Path(args.out)
     print((out / "summary.md").read_text(encoding="utf-8").split("\n\n", 2)[-1], end="")
     print(f"ran {report['ran']} episode(s); results in {out / 'results.csv'}")

@@ -365,9 +365,11 @@ def test_bench_refuses_to_resume_rows_run_with_other_defaults(small, tmp_path, m
 
 def test_bench_with_a_bad_override_exits_2_before_running(tmp_path, capsys):
     out = tmp_path / "b"
+    before = signal.getsignal(signal.SIGTERM)
     assert main(["bench", "scene1", "--set", "gvo.p_th=abc", "--out", str(out)]) == 2
     assert "--set gvo.p_th=abc: must be a number" in capsys.readouterr().err
     assert not (out / "results.csv").exists()
+    assert signal.getsignal(signal.SIGTERM) == before  # the bench's SIGTERM handler is undone
 
 
 def test_results_of_an_earlier_version_are_named_as_such(tmp_path):
