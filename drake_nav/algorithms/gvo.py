@@ -106,6 +106,15 @@ __all__ = [
 ]
 
 
+def _any_last(a: np.ndarray) -> np.ndarray:
+    """``np.any(a, axis=-1)`` of a bool array with a short last axis (one OR per entry of
+    it, far faster than numpy's reduction along it)."""
+    out = a[..., 0].copy()
+    for j in range(1, a.shape[-1]):
+        out |= a[..., j]
+    return out
+
+
 def evaluate_actions(
     pose: np.ndarray,
     u_star: np.ndarray,
@@ -180,7 +189,7 @@ def evaluate_actions(
             if np.any(trapped):
                 away = escaping(xy[:, people_window], times[people_window], here, means)
                 inside_reach &= ~(away & trapped[None, :])[:, None, :]
-        bad_d[:, people_window] = np.any(inside_reach, axis=2)
+        bad_d[:, people_window] = _any_last(inside_reach)
         if params.yield_speed:
             _yield_speed(bad_d, actions, u_star, velocity)
         near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))

@@ -87,15 +87,32 @@ def person_mahalanobis2(
     mu32 = mu.astype(np.float32)
     dx = pos[:, :, None, 0] - mu32[None, :, :, 0]  # (A, K, T)
     dy = pos[:, :, None, 1] - mu32[None, :, :, 1]
-    norm = np.sqrt(dx * dx + dy * dy)
     reach = robot_radius + person_radii[None, None, :]
     if extra_reach is not None:
         extra = np.asarray(extra_reach, float)
         reach = reach + (extra[:, None, None] if extra.ndim == 1 else extra[:, None, :])
     reach = reach.astype(np.float32)
-    shrink = np.maximum(norm - reach, 0.0) / np.maximum(norm, np.float32(1e-12))
-    dx, dy = dx * shrink, dy * shrink
-    return ia[None] * dx * dx + 2.0 * ib[None] * dx * dy + ic[None] * dy * dy
+    # In place over (A, K, T) buffers: the same operations in the same order as
+    # shrink = max(|d| - reach, 0) / max(|d|, 1e-12); d *= shrink; a dx^2 + 2 b dx dy + c dy^2.
+    norm = dx * dx
+    tmp = dy * dy
+    norm += tmp
+    np.sqrt(norm, out=norm)
+    np.subtract(norm, reach, out=tmp)
+    np.maximum(tmp, 0.0, out=tmp)
+    np.maximum(norm, np.float32(1e-12), out=norm)
+    np.divide(tmp, norm, out=tmp)  # shrink
+    dx *= tmp
+    dy *= tmp
+    out = np.multiply(ia[None], dx, out=norm)
+    out *= dx
+    np.multiply(2.0 * ib[None], dx, out=tmp)
+    tmp *= dy
+    out += tmp
+    np.multiply(ic[None], dy, out=tmp)
+    tmp *= dy
+    out += tmp
+    return out
 
 
 def escaping(xy: np.ndarray, times: np.ndarray, here: np.ndarray, means: np.ndarray):

@@ -63,7 +63,8 @@ class StaticDistanceField:
             return out
         size = self.dist.shape[0]
         q = cell_index(pos, self.origin, self.resolution)
-        inside = np.all((q >= 0) & (q < size), axis=-1)
+        qx, qy = q[..., 0], q[..., 1]
+        inside = (qx >= 0) & (qx < size) & (qy >= 0) & (qy < size)
         qi = q[inside]
         out[inside] = np.maximum(self.dist[qi[:, 1], qi[:, 0]] - 0.71 * self.resolution, 0.0)
         return out

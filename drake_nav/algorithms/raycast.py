@@ -69,8 +69,10 @@ def ray_boxes(o: np.ndarray, d: np.ndarray, R: np.ndarray, p: np.ndarray, half: 
     inv = 1.0 / d_safe
     t1 = (-half[:, None, :] - o_l[:, None, :]) * inv
     t2 = (half[:, None, :] - o_l[:, None, :]) * inv
-    t_near = np.max(np.minimum(t1, t2), axis=2)
-    t_far = np.min(np.maximum(t1, t2), axis=2)
+    lo, hi = np.minimum(t1, t2), np.maximum(t1, t2)
+    # Over the three axes, pairwise (a reduction along a length-3 axis is slow in numpy).
+    t_near = np.maximum(np.maximum(lo[..., 0], lo[..., 1]), lo[..., 2])
+    t_far = np.minimum(np.minimum(hi[..., 0], hi[..., 1]), hi[..., 2])
     hit = t_far >= np.maximum(t_near, 0.0)
     return np.where(hit, np.maximum(t_near, 0.0), np.inf)
 

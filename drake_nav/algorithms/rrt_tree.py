@@ -56,6 +56,12 @@ HALF_DIAGONAL = 0.70711
 #: Nodes nearest a sample checked one by one before every node is (Tree.nearest_reachable).
 _FEW = 8
 
+#: Up to this many nodes, Tree.nearest_reachable ranks every node in plain Python.
+_SCAN = 512
+
+#: Below this many nodes Tree.nearest_reachable scans them all without the buckets.
+_RINGS_FROM = 24
+
 #: Bucket keys are row x _STRIDE + column; the offsets of a bucket's 3 x 3 block, and of the
 #: ring of 16 round that block.
 _STRIDE = 1 << 20
@@ -245,25 +251,28 @@ class Tree:
         """(index, distance, reachable): the nearest node from which (x, y) lies within
         ``limit`` (rad) of the node's heading (any direction from a free root), or where no
         node has it so, the nearest node (reachable False)."""
-        key = self._key(x, y)
-        best, best_d2 = -1, math.inf
-        xs, ys, hdg, buckets = self.xs, self.ys, self.hdg, self._buckets
-        cell2 = self._cell * self._cell
-        # The 3 x 3 block, then the ring round it: a node outside the block is at least a
-        # cell away, outside the ring two.
-        for ring, reach2 in ((_BLOCK3, cell2), (_RING5, 4.0 * cell2)):
-            for off in ring:
-                for k in buckets.get(key + off, ()):
-                    d2 = (xs[k] - x) ** 2 + (ys[k] - y) ** 2
-                    if d2 > best_d2 or (d2 == best_d2 and k > best):
-                        continue
-                    if (free_root and k == 0) or _turn(
-                        hdg[k], math.atan2(y - ys[k], x - xs[k])
-                    ) < limit:
-                        best, best_d2 = k, d2
-            if best_d2 <= reach2:
-                return best, math.sqrt(best_d2), True
+        xs, ys, hdg = self.xs, self.ys, self.hdg
         n = self.n
+        if n > _RINGS_FROM:
+            best = self._reachable_in_rings(x, y, limit, free_root)
+            if best is not None:
+                return best
+        if n <= _SCAN:
+            # Few nodes: one pass in Python floats costs less than numpy's calls.
+            best, best_d2 = -1, math.inf
+            near_k, near_d2 = -1, math.inf
+            for k in range(n):
+                dx, dy = x - xs[k], y - ys[k]
+                d2 = dx * dx + dy * dy
+                if d2 < near_d2:
+                    near_k, near_d2 = k, d2
+                if d2 < best_d2 and (
+                    (free_root and k == 0) or _turn(hdg[k], math.atan2(dy, dx)) < limit
+                ):
+                    best, best_d2 = k, d2
+            if best >= 0:
+                return best, math.sqrt(best_d2), True
+            return near_k, math.sqrt(near_d2), False
         diff = (x, y) - self._xy[:n]
         d2 = np.einsum("ij,ij->i", diff, diff)
         # The nearest few first (most samples' nearest reachable node is among them), then
@@ -280,6 +289,28 @@ class Tree:
             return k, math.sqrt(float(d2[k])), True
         k = int(np.argmin(d2))
         return k, math.sqrt(float(d2[k])), False
+
+    def _reachable_in_rings(self, x: float, y: float, limit: float, free_root: bool):
+        """:meth:`nearest_reachable`'s answer where it lies in the sample's 5 x 5 buckets,
+        else None. The 3 x 3 block, then the ring round it: a node outside the block is at
+        least a cell away, outside the ring two."""
+        key = self._key(x, y)
+        best, best_d2 = -1, math.inf
+        xs, ys, hdg, buckets = self.xs, self.ys, self.hdg, self._buckets
+        cell2 = self._cell * self._cell
+        for ring, reach2 in ((_BLOCK3, cell2), (_RING5, 4.0 * cell2)):
+            for off in ring:
+                for k in buckets.get(key + off, ()):
+                    d2 = (xs[k] - x) ** 2 + (ys[k] - y) ** 2
+                    if d2 > best_d2 or (d2 == best_d2 and k > best):
+                        continue
+                    if (free_root and k == 0) or _turn(
+                        hdg[k], math.atan2(y - ys[k], x - xs[k])
+                    ) < limit:
+                        best, best_d2 = k, d2
+            if best_d2 <= reach2:
+                return best, math.sqrt(best_d2), True
+        return None
 
     def near(self, x: float, y: float, radius: float) -> list[tuple[int, float]]:
         """[(index, distance)] of the nodes within radius (<= the bucket cell) of (x, y)."""
