@@ -91,6 +91,11 @@ class ClearanceMap:
         """max(distance - slack, 0) with a border of zeros (the clearance off the grid)."""
         return np.pad(np.maximum(self.distance - self.slack, 0.0), 1)
 
+    @functools.cached_property
+    def _rows(self) -> list:
+        """``_padded`` as Python lists of floats (the planner's scalar lookups)."""
+        return self._padded.tolist()
+
     def clearance(self, points: np.ndarray) -> np.ndarray:
         p = np.atleast_2d(np.asarray(points, float))
         ij = cell_index(p, self.origin, self.resolution) + 1

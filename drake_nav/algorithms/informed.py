@@ -71,7 +71,9 @@ class _InformedSet:
         along, across = rel @ self.u, rel @ np.array([-self.u[1], self.u[0]])
         a, b = self.a + self.slack, self.b + self.slack
         inside = (along / a) ** 2 + (across / b) ** 2 <= 1.0
-        return np.all((pts >= self.problem.lo) & (pts <= self.problem.hi), axis=1) & inside
+        lo, hi = self.problem.lo, self.problem.hi
+        x, y = pts[:, 0], pts[:, 1]
+        return (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]) & inside
 
     def _draw(self, n: int) -> np.ndarray:
         if self._cells is not None:

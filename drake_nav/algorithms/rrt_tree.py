@@ -88,7 +88,7 @@ class ScalarClearance:
 
     def __init__(self, cmap) -> None:
         padded = cmap._padded  # max(distance - slack, 0) with a zero border
-        self._rows = padded.tolist()
+        self._rows = cmap._rows
         self._ox, self._oy = (float(c) for c in cmap.origin)
         self._inv = 1.0 / float(cmap.resolution)
         self._jmax = padded.shape[1] - 1
