@@ -24,7 +24,7 @@ from drake_nav.algorithms.crowd import (
     social_force_step,
 )
 from drake_nav.pedestrians import pedestrian_route
-from drake_nav.scenario import PedestrianSpec, WorldSpec
+from drake_nav.scenario import BoxSpec, PedestrianSpec, WorldSpec
 from drake_nav.systems.crowd import CrowdSimulator
 from drake_nav.world import build_world
 
@@ -74,13 +74,38 @@ def test_the_elliptic_semi_minor_axis():
 
 def test_a_wall_repels_with_the_obstacle_potential():
     """A person (radius 0.3 m) centred 0.7 m from the south wall's inner face, walking at it:
-    (U0 / R) exp(-(0.7 - 0.3) / R), north."""
+    (U0 / R) exp(-0.7 / R), north (Helbing & Molnar's distance from the person's position)."""
     world = WorldSpec(bounds=[0.0, 0.0, 10.0, 8.0])
     polys = obstacle_polygons(world)
     pos, pref = np.array([[5.0, 0.7]]), np.array([[0.0, -1.0]])
     acc = social_force_accelerations(pos, pref, pref, [0.3], NO_ONE, NO_ONE, [], polys, SF)
-    assert acc[0, 1] == pytest.approx(SF.u0 / SF.r_obstacle * math.exp(-0.4 / SF.r_obstacle))
+    assert acc[0, 1] == pytest.approx(SF.u0 / SF.r_obstacle * math.exp(-0.7 / SF.r_obstacle))
     assert acc[0, 0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_social_force_person_alone_walks_through_a_one_metre_doorway():
+    """A wall across a room with a 1.0 m doorway: a person (0.3 m, 1 m/s) walks from one side
+    to a point on the other, integrated on its own (no robot, no one else), and gets there.
+    (With the obstacle distance taken from the body's surface they stopped 0.8 m short of the
+    wall, held by the door frame's corners.)"""
+    world = WorldSpec(
+        bounds=[0.0, 0.0, 10.0, 8.0],
+        boxes=[
+            BoxSpec(center=[5.0, 1.75], size=[0.2, 3.5]),
+            BoxSpec(center=[5.0, 6.25], size=[0.2, 3.5]),
+        ],
+    )
+    polys = obstacle_polygons(world)
+    pos, vel = np.array([[8.0, 4.2]]), np.zeros((1, 2))
+    goal = np.array([2.0, 4.1])
+    dt = 0.02
+    for _ in range(int(20.0 / dt)):
+        to_goal = goal - pos[0]
+        dist = float(np.hypot(*to_goal))
+        pref = (to_goal / dist * min(1.0, dist))[None] if dist > 1e-6 else np.zeros((1, 2))
+        acc = social_force_accelerations(pos, vel, pref, [0.3], NO_ONE, NO_ONE, [], polys, SF)
+        pos, vel = social_force_step(pos, vel, acc, dt, np.array([1.3]))
+    assert np.hypot(*(pos[0] - goal)) < 0.2
 
 
 def test_polygon_distances_inside_and_out():

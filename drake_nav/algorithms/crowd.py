@@ -266,10 +266,12 @@ def social_force_accelerations(
     other people and, when visible, the robot); ``self_index`` (P,) gives each person's own
     row among them (-1: none), which does not repel it. f_ab = -grad_r V0 exp(-(b - R) / sigma)
     with b the elliptic potential's semi-minor axis (:func:`_semi_minor`; a numerical gradient,
-    central differences of 1 mm) and R = r_a + r_b; f_aB = (U0 / R_obst) exp(-(d - r_a) /
-    R_obst) away from the nearest obstacle point at distance d. Beyond the 1995 paper, which
-    treats people as points: b and d are measured between body surfaces (by the radii), else
-    0.3 m bodies walking head-on at a standing one came to rest overlapping it.
+    central differences of 1 mm) and R = r_a + r_b; f_aB = (U0 / R_obst) exp(-d / R_obst) away
+    from the nearest obstacle point at distance d from the person's centre, as the paper has
+    it. Beyond the 1995 paper, which treats people as points: b is measured between body
+    surfaces (by the radii), else 0.3 m bodies walking head-on at a standing one came to rest
+    overlapping it. (Measured from the body's surface, d made the obstacle term 4.5 times as
+    strong for a 0.3 m body, and a person could not enter a 1.0 m doorway at all.)
     """
     params = params or SocialForceParams()
     speed_pref = np.hypot(preferred[:, 0], preferred[:, 1])
@@ -306,8 +308,7 @@ def social_force_accelerations(
         acc = acc + np.sum(w[..., None] * force, axis=1)
     if polygons:
         d, away = polygon_distances(positions, polygons)
-        gap = np.maximum(d - np.asarray(radii, float), 0.0)
-        f = (params.u0 / params.r_obstacle) * np.exp(-gap / params.r_obstacle)
+        f = (params.u0 / params.r_obstacle) * np.exp(-np.maximum(d, 0.0) / params.r_obstacle)
         force = f[:, None] * away
         acc = acc + _sight(e, force, params)[:, None] * force
     return acc
