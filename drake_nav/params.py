@@ -446,6 +446,12 @@ class GVOParams(_Validated):
     # accepted action was faster at every decision, and the robot sped up to pass ahead of
     # a walker turning across its path and was hit at speed
     yield_speed: bool = False
+    # s: an action is also admissible where, held this long and then braked to rest (at a_max
+    # and alpha_max), its arc is clear (None: only the action held over the whole horizon, as
+    # the paper): with every held arc crossing a person who comes at the robot, the nearest
+    # admissible one was a turn held until the robot had looped round (a 2 m loop in front of a
+    # doorway, and in scene3's gap, before going through)
+    stop_after: float | None = num(None, gt=0.0)
     # stop when the tracks are older than stale_after (no scans) (False: act on the last
     # tracks, as the paper): during a lidar dropout the tracks no longer move with the people
     stale_stop: bool = True

@@ -74,7 +74,7 @@ from drake_nav.algorithms.gvo_static import (
     static_distances,
 )
 from drake_nav.algorithms.gvo_types import Choice, Evaluation, GVODecision, first_violation
-from drake_nav.algorithms.kinematics import arc_poses
+from drake_nav.algorithms.kinematics import arc_poses, stopping_arcs
 
 __all__ = [
     "ATTACHED_GAP",
@@ -113,6 +113,57 @@ def _any_last(a: np.ndarray) -> np.ndarray:
     for j in range(1, a.shape[-1]):
         out |= a[..., j]
     return out
+
+
+def _people_violations(
+    xy,
+    *,
+    times,
+    window,
+    here,
+    pose,
+    actions,
+    means,
+    covs,
+    radii,
+    track_moving,
+    pts,
+    params,
+    platform,
+    u_star,
+    velocity,
+):
+    """(bad_d (A, K) bool, near_people): the steps of the arcs ``xy`` (A, K, 2) where a
+    person's density exceeds p_th within t_d_th (``window``), and whether anyone is near the
+    first action's arc (density above p_th / 10)."""
+    bad_d = np.zeros(xy.shape[:2], bool)
+    if not len(means):
+        return bad_d, False
+    trail = None
+    if params.trailing_reach:
+        trail = trailing_reach(actions[:, 0], pose, means, track_moving, params, platform)
+    m2 = person_mahalanobis2(
+        xy[:, window],
+        times[window],
+        means,
+        covs,
+        radii + params.person_margin,
+        platform.robot_radius,
+        params.full_propagation,
+        _sum_reach(_headway_reach(actions[:, 0], means, radii, track_moving, pts, params), trail),
+    )
+    inside_reach = m2 < -2.0 * np.log(params.p_th)  # (A, K, T)
+    if params.person_escape:
+        # Already inside a person's reach whatever the robot does: moving away from them
+        # is no violation (for that person).
+        trapped = np.all(inside_reach[:, 0, :], axis=0)  # (T,)
+        if np.any(trapped):
+            away = escaping(xy[:, window], times[window], here, means)
+            inside_reach &= ~(away & trapped[None, :])[:, None, :]
+    bad_d[:, window] = _any_last(inside_reach)
+    if params.yield_speed:
+        _yield_speed(bad_d, actions, u_star, velocity)
+    return bad_d, bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
 
 
 def evaluate_actions(
@@ -163,37 +214,36 @@ def evaluate_actions(
         bad_s[escape] = False
     # People within t_d_th: f_d(t) > p_th, i.e. m^2 < -2 ln p_th (no exponentials needed).
     people_window = times <= th.t_d_th + 1e-9
-    bad_d = np.zeros(xy.shape[:2], bool)
-    near_people = False
-    if len(means):
-        trail = None
-        if params.trailing_reach:
-            trail = trailing_reach(actions[:, 0], pose, means, track_moving, params, platform)
-        m2 = person_mahalanobis2(
-            xy[:, people_window],
-            times[people_window],
-            means,
-            covs,
-            radii + params.person_margin,
-            platform.robot_radius,
-            params.full_propagation,
-            _sum_reach(
-                _headway_reach(actions[:, 0], means, radii, track_moving, pts, params), trail
-            ),
-        )
-        inside_reach = m2 < -2.0 * np.log(params.p_th)  # (A, K, T)
-        if params.person_escape:
-            # Already inside a person's reach whatever the robot does: moving away from them
-            # is no violation (for that person).
-            trapped = np.all(inside_reach[:, 0, :], axis=0)  # (T,)
-            if np.any(trapped):
-                away = escaping(xy[:, people_window], times[people_window], here, means)
-                inside_reach &= ~(away & trapped[None, :])[:, None, :]
-        bad_d[:, people_window] = _any_last(inside_reach)
-        if params.yield_speed:
-            _yield_speed(bad_d, actions, u_star, velocity)
-        near_people = bool(np.any(m2[0] < -2.0 * np.log(params.p_th / 10)))
+    people = dict(
+        times=times,
+        window=people_window,
+        here=here,
+        pose=pose,
+        actions=actions,
+        means=means,
+        covs=covs,
+        radii=radii,
+        track_moving=track_moving,
+        pts=pts,
+        params=params,
+        platform=platform,
+        u_star=u_star,
+        velocity=velocity,
+    )
+    bad_d, near_people = _people_violations(xy, **people)
     violated = bad_s | bad_d
+    t_min = first_violation(violated, times, horizon)
+    accepted = ~violated.any(axis=1)
+    if params.stop_after is not None:
+        # The same action held for stop_after, then braked to rest: admissible where either
+        # arc is clear (the robot can still stop short of what the held arc meets).
+        xy_stop = stopping_arcs(pose, actions, times, params.stop_after, platform)
+        bad_stop = field(xy_stop) < limit  # every step: the robot stops inside the horizon
+        bad_stop[escape] = False
+        stop_d, _ = _people_violations(xy_stop, **people)
+        violated_stop = bad_stop | stop_d
+        t_min = np.maximum(t_min, first_violation(violated_stop, times, horizon))
+        accepted = accepted | ~violated_stop.any(axis=1)
     wv, ww = params.w_v, params.w_w
     to_ref = wv * (actions[:, 0] - actions[0, 0]) ** 2 + ww * (actions[:, 1] - actions[0, 1]) ** 2
     return Evaluation(
@@ -203,8 +253,8 @@ def evaluate_actions(
         xy=xy,
         people_window=people_window,
         bad_s=bad_s,
-        t_min=first_violation(violated, times, horizon),
-        accepted=~violated.any(axis=1),
+        t_min=t_min,
+        accepted=accepted,
         escape=escape,
         near_people=near_people,
         d_ref=d_s[0],

@@ -6,7 +6,7 @@ forward speed (m/s) and yaw rate (rad/s).
 
 import numpy as np
 
-__all__ = ["STRAIGHT_W", "arc_poses", "integrate_unicycle", "wrap_angle"]
+__all__ = ["STRAIGHT_W", "arc_poses", "integrate_unicycle", "stopping_arcs", "wrap_angle"]
 
 #: |w| below this (rad/s) uses the exact straight-line limit of eq. 7-8.
 STRAIGHT_W = 1e-9
@@ -40,6 +40,34 @@ def arc_poses(pose: np.ndarray, v: np.ndarray, w: np.ndarray, t: np.ndarray) -> 
     x = np.where(straight, x0 + v * t * np.cos(th), x0 + v / w_safe * (np.sin(th_t) - np.sin(th)))
     y = np.where(straight, y0 + v * t * np.sin(th), y0 - v / w_safe * (np.cos(th_t) - np.cos(th)))
     return np.stack([x, y, th_t], axis=-1)
+
+
+def stopping_arcs(
+    pose: np.ndarray, actions: np.ndarray, times: np.ndarray, t_go: float, platform
+) -> np.ndarray:
+    """(A, K, 2) positions at ``times`` (K,) s of each action (A, 2) ``[v, w]`` held from
+    ``pose`` for ``t_go`` s, then braked to rest at the platform's ``a_max`` and ``alpha_max``
+    (|v| and |w| falling linearly to 0, each in its own time), and at rest after.
+
+    Integrated over the times' steps from 0: the trapezoid on v and w, the midpoint heading
+    (exact for the heading where the braking starts on a step; the position within a few mm
+    at dt = 0.1 s).
+    """
+    a = np.asarray(actions, float).reshape(-1, 2)
+    t = np.concatenate([[0.0], np.asarray(times, float)])  # (K + 1,)
+    braking = np.maximum(t[None, :] - float(t_go), 0.0)
+    v0, w0 = a[:, :1], a[:, 1:]
+    v = np.sign(v0) * np.maximum(np.abs(v0) - platform.a_max * braking, 0.0)
+    w = np.sign(w0) * np.maximum(np.abs(w0) - platform.alpha_max * braking, 0.0)
+    dt = np.diff(t)[None, :]
+    th = float(pose[2]) + np.concatenate(
+        [np.zeros((len(a), 1)), np.cumsum(0.5 * (w[:, 1:] + w[:, :-1]) * dt, axis=1)], axis=1
+    )
+    mid = 0.5 * (th[:, 1:] + th[:, :-1])
+    ds = 0.5 * (v[:, 1:] + v[:, :-1]) * dt
+    x = float(pose[0]) + np.cumsum(ds * np.cos(mid), axis=1)
+    y = float(pose[1]) + np.cumsum(ds * np.sin(mid), axis=1)
+    return np.stack([x, y], axis=-1)
 
 
 def integrate_unicycle(pose0: np.ndarray, times: np.ndarray, commands: np.ndarray) -> np.ndarray:
