@@ -909,3 +909,32 @@ def test_yield_speed_keeps_the_paper_choice_where_no_person_rejects_a_slower_arc
             d = gvo_decide(ORIGIN, u_star, wall, *tracks, on, PL, **args)
             np.testing.assert_array_equal(d.command, paper.command)
             assert d.mode == paper.mode
+
+
+def test_stop_after_admits_going_on_toward_what_the_robot_can_stop_short_of():
+    """A person standing 2.5 m straight ahead: held for the whole horizon, u* (0.8 m/s
+    straight on) reaches them and is rejected. Held 1 s and braked (0.8 m + 0.16 m), it stops
+    1.5 m short of their centre, clear of their reach: with ``stop_after`` u* is admissible,
+    and the robot keeps its way instead of turning off it."""
+    tracks = person(2.5, 0.0, 0.0, 0.0, sp=0.05, sv=0.05)
+    u_star = np.array([0.8, 0.0])
+    off = decide(np.zeros((0, 2)), u_star=u_star, tracks=tracks)
+    assert not off.accepted[0] and abs(off.command[1]) > 0.1
+    on = decide(
+        np.zeros((0, 2)), u_star=u_star, tracks=tracks, params=dc.replace(GP, stop_after=1.0)
+    )
+    assert on.accepted[0]
+    np.testing.assert_allclose(on.command, u_star)
+    assert on.accepted.sum() > off.accepted.sum()
+
+
+def test_stop_after_still_rejects_standing_in_a_walkers_way():
+    """A walker coming head-on at 1.2 m/s from 3 m: the robot braking to rest on its line is
+    met there (the walker arrives within the horizon), so neither u* held nor u* then stopped
+    is admissible, and the robot turns away as without the switch."""
+    tracks = person(3.0, 0.0, -1.2, 0.0)
+    on = decide(
+        np.zeros((0, 2)), u_star=(0.8, 0.0), tracks=tracks, params=dc.replace(GP, stop_after=1.0)
+    )
+    assert not on.accepted[0]
+    assert on.mode == "avoid" and abs(on.command[1]) > 0.1

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from drake_nav.algorithms.kinematics import arc_poses, integrate_unicycle, wrap_angle
+from drake_nav.algorithms.kinematics import (
+    arc_poses,
+    integrate_unicycle,
+    stopping_arcs,
+    wrap_angle,
+)
+from drake_nav.params import PlatformParams
 
 
 def test_full_circle_returns_to_start():
@@ -45,3 +51,24 @@ def test_integrate_piecewise_matches_single_arcs():
 @pytest.mark.parametrize("a,expected", [(3 * np.pi, -np.pi), (-0.5, -0.5), (2 * np.pi + 0.1, 0.1)])
 def test_wrap_angle(a, expected):
     assert wrap_angle(a) == pytest.approx(expected)
+
+
+def test_stopping_arcs_hold_then_brake_to_rest():
+    """Straight at 1.2 m/s, held 1 s, braked at a_max = 2 m/s^2: 1.2 m, then v^2 / 2a = 0.36 m
+    more, reached 0.6 s later, and at rest after. Turning, the held part is the arc of eq. 7-8
+    (within 2 mm: the steps' midpoint heading) and the robot comes to rest too."""
+    pl = PlatformParams()
+    times = np.arange(1, 31) * 0.1
+    pose = np.array([0.5, -1.0, 0.4])
+    xy = stopping_arcs(pose, np.array([[1.2, 0.0]]), times, 1.0, pl)[0]
+    u = np.array([np.cos(0.4), np.sin(0.4)])
+    run = (xy - pose[:2]) @ u
+    np.testing.assert_allclose(run[:10], 1.2 * times[:10], atol=1e-12)
+    assert run[15] == pytest.approx(1.2 + 1.2**2 / (2 * pl.a_max), abs=1e-9)
+    np.testing.assert_allclose(xy[15:], np.repeat(xy[15:16], 15, axis=0), atol=1e-12)
+    w = 1.5
+    arc = arc_poses(pose, np.array([[0.6]]), np.array([[w]]), times[None, :10])[0, :, :2]
+    turning = stopping_arcs(pose, np.array([[0.6, w]]), times, 1.0, pl)[0]
+    np.testing.assert_allclose(turning[:10], arc, atol=2e-3)
+    end = turning[-1] - turning[-2]
+    assert np.hypot(*end) < 1e-12  # at rest
