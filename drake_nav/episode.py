@@ -245,6 +245,7 @@ class _EventLog:
                     stats.plans,
                     f"no path keeps the standing berth from standing people within berth_detour"
                     f" of the length without it: planned without it"
+                    f"{', keeping standing_floor' if stats.floors[-1] else ''}"
                     f" (replan: {stats.reasons[-1]})",
                 )
             if (

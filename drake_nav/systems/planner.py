@@ -47,6 +47,8 @@ class PlannerStats(Immutable):
         goal: the goal the current path leads to.
         berths: per plan, whether its path keeps ``standing_berth`` from the cells standing
             people marked (False: no path did, and it was planned without the berth).
+        floors: per plan, whether a path planned without the berth keeps ``standing_floor``
+            from those cells (less where the robot stood nearer; False: off, or none did).
         turns: per plan, whether its path starts with a turn in place (no path left within
             the turn limit of the robot's heading, or, with ``start_turn_rate``, the turn
             was quicker).
@@ -69,6 +71,7 @@ class PlannerStats(Immutable):
     lengths: tuple = ()
     targets: tuple = ()
     quick_turns: tuple = ()
+    floors: tuple = ()
 
 
 def path_from_plan(result, t: float, target: str = "goal", goal=None) -> Path:
@@ -350,7 +353,7 @@ class RRTStarPlanner(LeafSystem):
             state.get_mutable_abstract_state(int(self._passed)).set_value((track_id, t))
             pass_map = ClearanceMap.from_occupancy(occupied | swept, origin, resolution)
             pass_map = pass_map.with_berth(swept, self._params.overtake_berth)
-            result, kept, turned, quick = self._replan(
+            result, kept, turned, quick, floored = self._replan(
                 pose, goal, pass_map, people(), reason, stats.plans
             )
             if result.status != "ok":
@@ -358,7 +361,7 @@ class RRTStarPlanner(LeafSystem):
             target = "goal"
         else:
             target, aim = self._aim(pose, goal, cmap, occupied, owned())
-            result, kept, turned, quick = self._replan(
+            result, kept, turned, quick, floored = self._replan(
                 pose, aim, cmap, people(), reason, stats.plans
             )
         ms = (time.perf_counter() - start) * 1e3
@@ -377,6 +380,7 @@ class RRTStarPlanner(LeafSystem):
                 (*stats.lengths, new_path.length),
                 (*stats.targets, new_path.target),
                 (*stats.quick_turns, quick),
+                (*stats.floors, floored and result.status == "ok"),
             )
         )
         state.get_mutable_abstract_state(int(self._map_t)).set_value(static_map.t)
@@ -436,7 +440,7 @@ class RRTStarPlanner(LeafSystem):
         """The cells people who stand free marked (empty with the berth off). A path that kept
         the berth keeps it from those who stood at its plan, so only people mapped since can
         make a "berth" replan."""
-        if self._params.standing_berth <= 0.0:  # (0: off, no per-scan work then)
+        if self._params.standing_berth <= 0.0 and self._params.standing_floor is None:
             return np.zeros((0, 0), bool)
         # People who stand free only: a track on a block's end or against a wall is most
         # often a piece of that structure, which will not walk off.
@@ -477,17 +481,39 @@ class RRTStarPlanner(LeafSystem):
             return "wait", wait
         return "goal", goal
 
+    def _floor_map(self, pose, cmap: ClearanceMap, people) -> ClearanceMap:
+        """The plain search's map: ``cmap`` with ``standing_floor`` kept from the cells
+        standing people marked, less where the robot stands nearer them than that (down to the
+        clearance it has from the map as is, so that no plan starts nearer than the plain one
+        would); ``cmap`` itself where the floor is off or nothing is left of it."""
+        floor = self._params.standing_floor
+        if floor is None or not people.any():
+            return cmap
+        start = np.asarray(pose[:2], float)[None]
+        dis_th = self._radius + self._params.clearance_margin
+        own = min(dis_th, float(cmap.clearance(start)[0]))
+        near = float(
+            ClearanceMap.from_occupancy(people, cmap.origin, cmap.resolution).clearance(start)[0]
+        )
+        floor = min(floor, near - own)
+        return cmap.with_berth(people, floor) if floor > 0.0 else cmap
+
     def _replan(self, pose, goal, cmap: ClearanceMap, people, reason: str, plans: int):
         """One replan: the berth-keeping search where it can pay (within ``berth_detour`` of
         the plain path), then the plain one, then one turning in place at the start; with
         ``start_turn_rate``, one turning in place where that is quicker (:func:`travel_time`).
+        With ``standing_floor``, the plain searches keep the floor (:meth:`_floor_map`), and
+        only where they fail is the plan made on the map as is.
         Returns (the plan, whether it keeps the berth, whether it turns in place, whether
-        because that was quicker)."""
+        because that was quicker, whether it keeps the floor)."""
         berth = self._params.standing_berth
         berth_map = cmap.with_berth(people, berth) if berth > 0.0 else cmap
+        plain_map = self._floor_map(pose, cmap, people)
         # After a failure, retry on the map as is (no second, berth-keeping search).
         tries = [(berth_map, False)] if berth_map is not cmap and reason != "retry" else []
-        tries += [(cmap, False), (cmap, True)]
+        tries += [(plain_map, False), (plain_map, True)]
+        if plain_map is not cmap:
+            tries += [(cmap, False), (cmap, True)]
 
         made: dict = {}
         budget = self._params.sample_budget
@@ -498,7 +524,7 @@ class RRTStarPlanner(LeafSystem):
             # searches share the replan's sample_budget: a berth search (a plain one may
             # follow) berth_share of it, the others what is left, each at least a quarter.
             nonlocal spent
-            key = (grid is berth_map, turned)
+            key = (0 if grid is berth_map else 1 if grid is plain_map else 2, turned)
             if key not in made:
                 share = self._params.berth_share if grid is berth_map else 1.0
                 left = max(int(share * (budget - spent)), budget // 4)
@@ -530,14 +556,14 @@ class RRTStarPlanner(LeafSystem):
                     # No berth path can be within detour of the straight line, so the plain
                     # plan is made either way: first, and where no berth path can be within
                     # detour of it either, the berth search is not made (the same decision).
-                    plain = plan(cmap, False)
+                    plain = plan(plain_map, False)
                     if plain.status == "ok" and bound > detour * _plan_length(plain):
                         result, kept = plain, False
                         break
                 result = plan(grid, turned)
                 if result.status == "ok":
                     if _plan_length(result) > detour * straight:
-                        plain = plan(cmap, False)
+                        plain = plan(plain_map, False)
                         if plain.status == "ok" and (
                             _plan_length(result) > detour * _plan_length(plain)
                         ):
@@ -547,11 +573,12 @@ class RRTStarPlanner(LeafSystem):
             result = plan(grid, turned)
             if result.status == "ok" or (grid is cmap and result.status != "no_path"):
                 break  # a start or goal in a fixed obstacle: no other search helps
+        floored = plain_map is not cmap and any(made.get((1, t)) is result for t in (0, 1))
         rate = self._params.start_turn_rate
         if rate is not None and result.status == "ok" and not turned:
             # A path leaving beyond the turn limit (a turn in place first), where it is
             # quicker; within the limit it is one the first search could have made.
-            free = plan(berth_map if kept else cmap, True)
+            free = plan(berth_map if kept else plain_map, True)
             yaw, speed = float(pose[2]), self._cruise
             if (
                 free.status == "ok"
@@ -559,5 +586,5 @@ class RRTStarPlanner(LeafSystem):
                 and travel_time(free.smooth, yaw, speed, rate)
                 < travel_time(result.smooth, yaw, speed, rate)
             ):
-                return free, kept, True, True
-        return result, kept, turned, False
+                return free, kept, True, True, plain_map is not cmap and not kept
+        return result, kept, turned, False, floored
