@@ -50,6 +50,7 @@ PAPER: dict[str, dict[str, Any]] = {
     "planner": {
         **PlannerParams.PAPER_SWITCHES,
         "standing_berth": 0.0,
+        "standing_floor": None,
         "blocked_lookahead": None,
         "standing_goal": False,
         "overtake_lookahead": None,

@@ -302,6 +302,56 @@ def test_planner_keeps_the_berth_only_within_its_detour_budget():
         dc.replace(P.planner, berth_detour=0.9)
 
 
+def test_standing_floor_keeps_a_dropped_berth_s_floor_from_a_standing_person():
+    """A person stands 0.6 m (centre) beside the straight way; with berth_detour 1.0 the
+    berth is dropped. Without the floor the path passes within dis_th + 0.2 of their
+    surface; with standing_floor 0.3 it keeps dis_th + 0.3 (less a cell) and says so."""
+    s = load_scenario("empty_room")
+    person, surface, floor = (5.0, 4.6), 0.25, 0.3
+
+    def plan(**changes):
+        params = dc.replace(P.planner, standing_berth=1.0, berth_detour=1.0, **changes)
+        dut, context, _ = _planner_on(
+            _with_person(s, person, 0.0), s.robot.start, s.robot.goal, params
+        )
+        path = dut.GetOutputPort("path").Eval(context)
+        assert path.status == "ok", path.reason
+        return path, dut.GetOutputPort("planner_stats").Eval(context)
+
+    plain, stats = plan()
+    assert stats.berths == (False,) and stats.floors == (False,)
+    assert P.planner.standing_floor is None  # off by default
+    assert _distance_to(plain, person) - surface < DIS_TH + 0.2
+    floored, stats = plan(standing_floor=floor)
+    assert stats.berths == (False,) and stats.floors == (True,)
+    assert _distance_to(floored, person) - surface > DIS_TH + floor - 0.05
+    np.testing.assert_allclose([floored.x[-1], floored.y[-1]], s.robot.goal, atol=1e-9)
+    with pytest.raises(ValueError, match="standing_floor"):
+        dc.replace(P.planner, standing_floor=0.0)
+
+
+def test_standing_floor_lets_a_robot_standing_nearer_leave_no_nearer_than_it_stands():
+    """The robot stands 0.42 m from a standing person's surface, short of dis_th + floor:
+    the plan keeps the floor down to where the robot stands (never nearer than that), not
+    the plain clearance; where it stands within dis_th, there is no floor left."""
+    s = load_scenario("empty_room")
+    person, surface = (5.0, 4.6), 0.25
+    params = dc.replace(P.planner, standing_berth=1.0, berth_detour=1.0, standing_floor=0.3)
+    start = np.array([4.7, 4.0, 0.0])
+    gap = float(np.hypot(*(start[:2] - person))) - surface
+    assert DIS_TH < gap < DIS_TH + 0.3
+    dut, context, _ = _planner_on(_with_person(s, person, 0.0), start, s.robot.goal, params)
+    path = dut.GetOutputPort("path").Eval(context)
+    assert path.status == "ok", path.reason
+    assert dut.GetOutputPort("planner_stats").Eval(context).floors == (True,)
+    assert _distance_to(path, person) - surface > gap - 0.06
+    near = np.array([4.8, 4.17, 0.0])  # within dis_th of the surface: no floor left
+    assert 0.177 < np.hypot(*(near[:2] - person)) - surface < DIS_TH
+    dut, context, _ = _planner_on(_with_person(s, person, 0.0), near, s.robot.goal, params)
+    assert dut.GetOutputPort("path").Eval(context).status == "ok"
+    assert dut.GetOutputPort("planner_stats").Eval(context).floors == (False,)
+
+
 def test_the_berth_search_draws_its_share_of_the_replan_budget(monkeypatch):
     """A person on the straight way of an empty room, the berth kept (as above): the berth
     search is made with berth_share x sample_budget samples (3000 of 6000 by default, 1500

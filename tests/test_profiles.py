@@ -45,6 +45,7 @@ ADDITIONS_OFF = {
         "reachable_nearest": False,
         "grid_route": False,
         "standing_berth": 0.0,
+        "standing_floor": None,
         "blocked_lookahead": None,
         "start_turn_rate": None,
         "blocked_own_clearance": False,
@@ -105,6 +106,7 @@ def test_default_profile_changes_nothing_and_the_defaults_are_the_eliminations()
             if k
             not in (
                 "standing_berth",
+                "standing_floor",
                 "blocked_lookahead",
                 "start_turn_rate",
                 "blocked_own_clearance",
