@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from drake_nav.backends import BACKENDS, run_jobs
-from drake_nav.provenance import package_code
+from drake_nav.provenance import package_code, platform_info
 from drake_nav.resources import builtin_scenario_names
 from drake_nav.results_file import (
     _METRICS,
@@ -251,6 +251,11 @@ def _clock(seconds: float) -> str:
 # the bench
 
 
+def _platform_text(p: dict) -> str:
+    features = " ".join(p.get("cpu_features", [])) or "unknown"
+    return f"numpy {p.get('numpy')}, drake {p.get('drake')}, CPU features {features}"
+
+
 def _check_manifest(
     out: Path,
     scenarios,
@@ -261,18 +266,23 @@ def _check_manifest(
     sweep=(),
     params: dict | None = None,
     code: dict | None = None,
+    platform: dict | None = None,
+    stream=None,
 ) -> dict:
     """Check DIR/bench.json against this bench (scenario digests, profile, fixed overrides,
     the swept fields, where recorded the parameters each scenario ran with and the code; a
     sweep may gain values, not fields) and rewrite it. params: {scenario name:
-    _params_digest}; code: :func:`~drake_nav.provenance.package_code`."""
+    _params_digest}; code: :func:`~drake_nav.provenance.package_code`; platform:
+    :func:`~drake_nav.provenance.platform_info`, added to the manifest's ``platforms``, with a
+    warning on ``stream`` where DIR holds episodes run on another (the same seed may give
+    another episode there)."""
     manifest_path = out / "bench.json"
     digests = {s.name: {"source": s.source, "sha256": _digest(s.source)} for s in scenarios}
     for name, digest in (params or {}).items():
         digests[name]["params_sha256"] = digest
     config = {"profile": profile, "overrides": list(overrides)}
     swept = {name: list(values) for name, values in sweep}
-    old, old_config, old_sweep, old_code = {}, None, {}, None
+    old, old_config, old_sweep, old_code, old_platforms = {}, None, {}, None, []
     if manifest_path.exists():
         try:
             manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
@@ -289,6 +299,9 @@ def _check_manifest(
             old_code = manifest.get("code")
             if old_code is not None and not isinstance(old_code, dict):
                 raise TypeError("code is not a mapping")
+            old_platforms = manifest.get("platforms", [])
+            if not isinstance(old_platforms, list):
+                raise TypeError("platforms is not a list")
         except (ValueError, KeyError, TypeError) as e:
             raise ConfigError(
                 str(manifest_path),
@@ -351,6 +364,19 @@ def _check_manifest(
     manifest = {"version": 3, **config, "sweep": swept, "scenarios": merged}
     if code is not None:
         manifest["code"] = code
+    platforms = list(old_platforms) if old else []
+    if platform is not None and platform not in platforms:
+        if platforms and stream is not None:
+            print(
+                f"warning: {out} holds episodes run with other versions or CPU features"
+                f" ({_platform_text(platforms[-1])}; this is {_platform_text(platform)}): the"
+                " same seed may give another episode here, so a comparison within it pairs"
+                " episodes of two machines",
+                file=stream,
+            )
+        platforms.append(platform)
+    if platforms:
+        manifest["platforms"] = platforms
     _write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")
     return merged
 
@@ -420,7 +446,19 @@ def run_bench(
     out = _prepare_out(Path(out), force)
     swept_values = tuple(zip(sweep.fields, sweep.values, strict=True))
     code = package_code()
-    _check_manifest(out, loaded, methods, force, profile, sweep.fixed, swept_values, params, code)
+    _check_manifest(
+        out,
+        loaded,
+        methods,
+        force,
+        profile,
+        sweep.fixed,
+        swept_values,
+        params,
+        code,
+        platform_info(),
+        stream,
+    )
     results_path = out / "results.csv"
     rows = _read_resumed(results_path, sweep.fields, stream)
     wanted = [

@@ -23,6 +23,7 @@ from pydrake.systems.analysis import Simulator
 from drake_nav.metrics import MONITOR_METRICS, social_metrics
 from drake_nav.navigation import build_navigation_diagram
 from drake_nav.profiles import configure_scenario
+from drake_nav.provenance import platform_info
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     crowd,
@@ -135,6 +136,9 @@ class EpisodeResult:
     #: above 1).
     first_plan_length: float | None = None
     path_over_first_plan: float | None = None
+    #: The versions and CPU features an episode's last bits depend on
+    #: (:func:`drake_nav.provenance.platform_info`).
+    platform: dict = dc.field(default_factory=dict)
     #: The lidar's scans, when asked for (``run_episode(scans=True)``): (t s, ranges (N,) m,
     #: true labels (N,): -1 no return, 0 static, k + 1 person k) per scan, and the beams'
     #: angles (N,) rad in the sensor frame (``scans.npz``).
@@ -451,6 +455,7 @@ def run_episode(
         overrides=overrides,
         scans=recorder.scan_rows,
         scan_angles=recorder.scan_angles,
+        platform=platform_info(),
         **social,
     )
 

@@ -4,13 +4,20 @@
 worker checks that the code it imported has the same digest before an episode runs (a bench
 started from one copy of the code while another is first on ``sys.path``, or whose files
 changed while it ran, is told apart), and a resume with other code is refused.
+
+:func:`platform_info` names what else decides an episode's last bits: numpy picks its kernels
+by the CPU's instruction sets (AVX-512 or not), and the closed loop carries a last-bit
+difference into a different episode. The same seed gives the same episode where the code and
+this record are the same.
 """
 
 import functools
 import hashlib
+import platform
+from importlib import metadata
 from pathlib import Path
 
-__all__ = ["PACKAGE", "code_digest", "package_code"]
+__all__ = ["PACKAGE", "code_digest", "package_code", "platform_info"]
 
 #: The directory of the drake_nav package this process imported.
 PACKAGE = Path(__file__).resolve().parent
@@ -49,3 +56,33 @@ def package_code() -> dict:
     if PACKAGE not in models.parents:
         files += _files(models, "models/")
     return {"path": str(PACKAGE), "sha256": code_digest(files)}
+
+
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
+@functools.cache
+def platform_info() -> dict:
+    """{"python", "numpy", "scipy", "drake": versions; "cpu_features": the instruction sets
+    numpy dispatches its kernels to on this CPU (``NPY_DISABLE_CPU_FEATURES`` removes some;
+    empty where numpy does not say)}, taken once per process."""
+    import numpy as np
+
+    try:
+        from numpy._core import _multiarray_umath as umath
+
+        features = [k for k in umath.__cpu_dispatch__ if umath.__cpu_features__.get(k)]
+        features = list(umath.__cpu_baseline__) + features
+    except (ImportError, AttributeError):
+        features = []
+    return {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": _version("scipy"),
+        "drake": _version("drake"),
+        "cpu_features": features,
+    }

@@ -431,6 +431,38 @@ def test_bench_records_its_code_and_refuses_to_resume_with_other_code(
     assert json.loads((out / "bench.json").read_text())["code"] == other
 
 
+def test_bench_records_its_platform_and_warns_on_a_resume_on_another(small, tmp_path, monkeypatch):
+    """bench.json lists the versions and CPU features the bench ran with; a resume where they
+    differ (numpy's kernels, and so the last bits, depend on them) still runs, says so, and
+    adds the new one to the list; a resume on the same one says nothing."""
+    import io
+
+    import numpy as np
+
+    import drake_nav.bench as bench
+    from drake_nav.provenance import platform_info
+
+    out = tmp_path / "bench"
+    args = dict(jobs=1, out=out, figures=False, progress=False)
+    run_bench([str(small)], ["gvo"], runs=1, runner=_row_without_an_episode, **args)
+    here = platform_info()
+    assert here["numpy"] == np.__version__
+    assert json.loads((out / "bench.json").read_text())["platforms"] == [here]
+    quiet = io.StringIO()
+    run_bench([str(small)], ["gvo"], runs=1, runner=_row_without_an_episode, stream=quiet, **args)
+    assert "warning" not in quiet.getvalue()
+    other = {**here, "cpu_features": ["NOT_A_CPU"]}
+    monkeypatch.setattr(bench, "platform_info", lambda: other)
+    said = io.StringIO()
+    again = run_bench(
+        [str(small)], ["gvo"], runs=2, runner=_row_without_an_episode, stream=said, **args
+    )
+    assert again["ran"] == 1
+    assert "holds episodes run with other versions or CPU features" in said.getvalue()
+    assert "this is numpy" in said.getvalue() and "CPU features NOT_A_CPU)" in said.getvalue()
+    assert json.loads((out / "bench.json").read_text())["platforms"] == [here, other]
+
+
 def test_a_worker_whose_code_is_not_the_benchs_runs_no_episode(small):
     """The episode runner compares the worker's code with the bench's first: a worker that
     imported another copy (or files that changed since the bench started) gives an error

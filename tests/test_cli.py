@@ -160,3 +160,7 @@ def test_run_records_profile_and_overrides_in_result_json(tmp_path, capsys):
     assert "profile     paper --set gvo.n_actions=200" in capsys.readouterr().out
     result = json.loads((out / "result.json").read_text())
     assert result["profile"] == "paper" and result["overrides"] == ["gvo.n_actions=200"]
+    import numpy as np
+
+    assert result["platform"]["numpy"] == np.__version__  # what decides the last bits
+    assert isinstance(result["platform"]["cpu_features"], list)
