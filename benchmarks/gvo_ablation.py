@@ -77,6 +77,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_yield_speed": ("default", ("gvo.yield_speed=true",)),
     "with_static_range_reach": ("default", ("gvo.static_range_reach=true",)),
     "with_stop_after": ("default", ("gvo.stop_after=1.0",)),
+    "with_standing_floor": ("default", ("planner.standing_floor=0.3",)),
     # not an addition: the tracker's process noise calibrated on the development rooms
     "accel_noise_0.9": ("default", ("tracker.accel_noise_std=0.9",)),
 }

@@ -69,6 +69,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "hit_escape": False,
         "longest_speed_cap": False,
         "yield_speed": False,
+        "stop_after": None,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,

@@ -31,6 +31,7 @@ ADDITIONS_OFF = {
         "hit_escape": False,
         "longest_speed_cap": False,
         "yield_speed": False,
+        "stop_after": None,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,
