@@ -453,7 +453,8 @@ class GVOParams(_Validated):
     yield_speed: bool = False
     # s: an action is also admissible where, held this long and then braked to rest (at a_max
     # and alpha_max), its arc is clear (None: only the action held over the whole horizon, as
-    # the paper): with every held arc crossing a person who comes at the robot, the nearest
+    # the paper; off: measured, one more collision above 0.1 m/s in the stress suite, see
+    # docs/gvo.md): with every held arc crossing a person who comes at the robot, the nearest
     # admissible one was a turn held until the robot had looped round (a 2 m loop in front of a
     # doorway, and in scene3's gap, before going through)
     stop_after: float | None = num(None, gt=0.0)
