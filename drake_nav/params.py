@@ -296,9 +296,10 @@ class PlannerParams(_Validated):
     # dropped where no path keeps it)
     standing_berth: float = num(1.0, ge=0.0, le=5.0)
     # m, where the standing berth is not kept, the plan still keeps this much farther from cells
-    # a standing person marked, less where the robot already stands nearer (None: off; the
-    # GVO keeps a person's reach from them, more than the planner's clearance from a wall, and
-    # a path at the planner's clearance from a standing person was one it could not follow)
+    # a standing person marked, less where the robot already stands nearer (None: off; measured,
+    # no benefit outside its interval, see docs/planner.md): the GVO keeps a person's reach from
+    # them, more than the planner's clearance from a wall, and a path at the planner's
+    # clearance from a standing person was one it could not follow
     standing_floor: float | None = num(None, gt=0.0, le=5.0)
     # where standing people take the goal, the path leads to the safe point nearest it within
     # the goal tolerance, or, where none is, to the nearest that keeps the berth, to wait
