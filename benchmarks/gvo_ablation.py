@@ -78,6 +78,8 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_static_range_reach": ("default", ("gvo.static_range_reach=true",)),
     "with_stop_after": ("default", ("gvo.stop_after=1.0",)),
     "with_standing_floor": ("default", ("planner.standing_floor=0.3",)),
+    # not an addition's switch: the paper profile with the default's weighting of its choice
+    "paper_w_w_0.3": ("paper", ("gvo.w_w=0.3",)),
     # not an addition: the tracker's process noise calibrated on the development rooms
     "accel_noise_0.9": ("default", ("tracker.accel_noise_std=0.9",)),
 }

@@ -395,7 +395,9 @@ class GVOParams(_Validated):
     # personal distance)
     person_margin: float = num(0.25, ge=0.0)
     w_v: float = num(1.0, gt=0.0)  # weight of v in the 2-norm to u* (paper: the 2-norm)
-    w_w: float = num(0.3, gt=0.0)  # weight of w in the 2-norm to u* (chosen: w is cheaper)
+    # weight of w in the 2-norm to u* (chosen: w is cheaper; 1.0 in the paper profile, whose
+    # choice is the plain 2-norm)
+    w_w: float = num(0.3, gt=0.0)
     # Sigma(t) with the cross-covariance (False: the paper's Sigma_p + t^2 Sigma_v)
     full_propagation: bool = False
     # ---- additions to Algorithm 3 (each off in the paper profile) ----

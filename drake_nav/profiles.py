@@ -70,6 +70,8 @@ PAPER: dict[str, dict[str, Any]] = {
         "longest_speed_cap": False,
         "yield_speed": False,
         "stop_after": None,
+        "w_v": 1.0,
+        "w_w": 1.0,
         "stale_stop": False,
         "headway": 0.0,
         "standing_headway": 0.0,

@@ -64,6 +64,9 @@ def test_the_paper_profile_switches_every_addition_off():
     # reference path; its Sigma(t) = Sigma_p + t^2 Sigma_v.
     assert paper.gvo.static_margin == 0.0 and paper.gvo.path_static_range
     assert not paper.gvo.full_propagation
+    # Its choice among the accepted actions is the plain 2-norm of u - u* (the default weighs
+    # the turn rate less).
+    assert paper.gvo.w_v == paper.gvo.w_w == 1.0 and Params().gvo.w_w < 1.0
     # Table I / Fig. 3 values are shared with the default profile.
     default = Params()
     assert (paper.platform, paper.lidar) == (default.platform, default.lidar)
