@@ -437,9 +437,9 @@ class RRTStarPlanner(LeafSystem):
         return moved_t
 
     def _standing_people(self, static_map: StaticMap) -> np.ndarray:
-        """The cells people who stand free marked (empty with the berth off). A path that kept
-        the berth keeps it from those who stood at its plan, so only people mapped since can
-        make a "berth" replan."""
+        """The cells people who stand free marked (empty with the berth and the floor off). A
+        path that kept the berth keeps it from those who stood at its plan, so only people
+        mapped since can make a "berth" replan."""
         if self._params.standing_berth <= 0.0 and self._params.standing_floor is None:
             return np.zeros((0, 0), bool)
         # People who stand free only: a track on a block's end or against a wall is most
