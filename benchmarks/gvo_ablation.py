@@ -49,6 +49,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "no_tracker_maneuver": ("default", ("tracker.maneuver=false",)),
     "no_tracker_reacquire": ("default", ("tracker.reacquire=false",)),
     "no_standing_berth": ("default", ("planner.standing_berth=0",)),
+    "no_evidence_window": ("default", ("tracker.evidence_window=null",)),
     "paper_planner": (
         "default",
         (

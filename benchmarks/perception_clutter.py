@@ -14,7 +14,8 @@ then scores each episode's tracks against the simulator's truth
 
 - phantom rate: moving-flagged confirmed track-scans with no person within 1 m (target <= 5%);
 - recall: (person, scan) pairs where the person walks, the lidar sees them (>= 3 beams, within
-  8 m) and has for 0.5 s, with a moving track within 0.5 m (target >= 95%);
+  8 m) and has for 0.5 s, with a moving track within 0.5 m (target >= 95%); of the misses,
+  the share where a confirmed track not flagged moving lay within 0.5 m (tracked, not flagged);
 - position and velocity RMSE of those tracks (targets <= 0.10 m, <= 0.20 m/s) and the share of
   their errors inside the 68% / 95% ellipses (targets 60-76%, >= 90%), and the velocity
   errors' inside the velocity covariance's (no target; what the GVO's t^2 Sigma_v grows from);
@@ -40,6 +41,7 @@ def _pool(scores):
         "phantom": sum(s.phantom_track_scans for s in scores),
         "visible": sum(s.visible_scans for s in scores),
         "recalled": sum(s.recalled_scans for s in scores),
+        "unflagged": sum(s.unflagged_scans for s in scores),
     }
     pos = np.concatenate([s.position_sq_errors for s in scores]) if scores else np.zeros(0)
     vel = np.concatenate([s.velocity_sq_errors for s in scores]) if scores else np.zeros(0)
@@ -61,9 +63,10 @@ def _pct(k, n):
 
 def _line(name, pooled, extra=""):
     p = pooled
+    missed = _pct(p["unflagged"], p["visible"] - p["recalled"])
     return (
         f"| {name} | {_pct(p['phantom'], p['moving'])} | {_pct(p['recalled'], p['visible'])} "
-        f"| {p['pos_rmse']:.3f} | {p['vel_rmse']:.3f} | {100 * p['cov68']:.0f}% "
+        f"| {missed} | {p['pos_rmse']:.3f} | {p['vel_rmse']:.3f} | {100 * p['cov68']:.0f}% "
         f"| {100 * p['cov95']:.0f}% | {100 * p['vcov68']:.0f}% / {100 * p['vcov95']:.0f}% "
         f"| {p['ms']:.2f} |{extra}"
     )
@@ -82,13 +85,14 @@ def report(out: Path) -> None:
         kind = "rooms" if scen.startswith("room_") else "stress"
         groups.setdefault((kind, method), []).append((scen, seed, row, score_episode_dir(run)))
     head = (
-        "| scenario | phantom rate | recall | pos RMSE (m) | vel RMSE (m/s) | in 68% | in 95% "
+        "| scenario | phantom rate | recall | misses with a still track | pos RMSE (m) "
+        "| vel RMSE (m/s) | in 68% | in 95% "
         "| velocity in 68% / 95% | ms/scan |"
     )
     for (kind, method), items in groups.items():
         print(f"\n### {kind}, {method}: {len(items)} episodes\n")
         print(head + " outcome | time (s) |")
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
         for scen, seed, row, s in items:
             ttg = f"{row['time_to_goal']:.1f}" if row["time_to_goal"] is not None else "-"
             name = scen if kind == "rooms" else f"{scen} {seed}"

@@ -220,6 +220,12 @@ class TrackerParams(_Validated):
     # raise the recall (92.8% -> 92.9%); see docs/perception.md
     coast_occluded: bool = False
     motion_evidence: int = num(2, ge=1)  # measurements on seen-free floor (chosen)
+    # s: with free_space_evidence, a track starts and stays moving only while its last
+    # measurement on seen-free floor is at most this old (None: evidence once is enough):
+    # tracks that slid onto static structure kept the flag for seconds after their last
+    # evidence (phantoms 1.6-2.6 s median since it, walkers 0); chosen 1.0 on development
+    # rooms, measured on never-seen ones (docs/perception.md)
+    evidence_window: float | None = num(1.0, gt=0.0)
     confirm_hits: int = num(3, ge=1)  # hits before a track is confirmed
     max_misses: int = num(15, ge=1)  # consecutive misses before deletion (1 s at 15 Hz)
     tentative_max_misses: int = num(2, ge=1)  # misses before an unconfirmed track is deleted

@@ -243,6 +243,9 @@ class EpisodePerception:
     mahalanobis_d2: list  # position error d^2 under the track's position covariance
     ms_per_scan: float  # clusterer p50 + tracker p50 (ms), from result.json
     velocity_mahalanobis_d2: list = dc.field(default_factory=list)  # ... velocity's, likewise
+    # visible pairs not recalled where a confirmed track not flagged moving lay within
+    # match_radius: the person was tracked, the moving flag was missing
+    unflagged_scans: int = 0
 
     @property
     def phantom_rate(self) -> float:
@@ -300,6 +303,9 @@ def score_episode_dir(
     100 Hz) is interpolated at each scan's time: a person at 1 m/s moves up to 1 cm between
     logged steps, as much as a track's position std.
 
+    ``unflagged_scans`` counts the pairs not recalled where a confirmed track not flagged
+    moving lay within ``match_radius``: the walker was tracked, the moving flag was missing.
+
     Raises:
         ConfigError: no scans.npz in the directory, or a file that is not an episode's.
     """
@@ -337,9 +343,11 @@ def score_episode_dir(
         near = np.linalg.norm(people - here, axis=1) <= view_range if n_ped else hits > 0
         visible = (hits >= min_beams) & near
         seen_since = np.where(visible, np.where(np.isnan(seen_since), ts, seen_since), np.nan)
-        rows = np.zeros(0, int)
+        rows = still = np.zeros(0, int)
         if tk is not None:
-            rows = np.flatnonzero((np.abs(tk["t"] - ts) < 1e-6) & (tk["moving"] > 0))
+            at_scan = np.abs(tk["t"] - ts) < 1e-6
+            rows = np.flatnonzero(at_scan & (tk["moving"] > 0))
+            still = np.flatnonzero(at_scan & (tk["moving"] <= 0))
         for r in rows:
             out.moving_track_scans += 1
             dist = np.linalg.norm(people - [tk["px"][r], tk["py"][r]], axis=1)
@@ -349,12 +357,13 @@ def score_episode_dir(
             if not visible[p] or speeds[p] <= walking_speed or ts - seen_since[p] < settle:
                 continue
             out.visible_scans += 1
-            if not len(rows):
-                continue
-            pos = np.column_stack([tk["px"][rows], tk["py"][rows]])
-            dist = np.linalg.norm(pos - people[p], axis=1)
+            pos = np.column_stack([tk["px"][rows], tk["py"][rows]]) if len(rows) else None
+            dist = np.linalg.norm(pos - people[p], axis=1) if len(rows) else np.full(1, np.inf)
             j = int(np.argmin(dist))
             if dist[j] > match_radius:
+                if len(still):
+                    near = np.hypot(tk["px"][still] - people[p][0], tk["py"][still] - people[p][1])
+                    out.unflagged_scans += int(np.any(near <= match_radius))
                 continue
             out.recalled_scans += 1
             r = rows[j]

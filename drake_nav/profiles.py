@@ -87,6 +87,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "reacquire": False,
         "coast_unseen": False,
         "free_space_evidence": False,
+        "evidence_window": None,
         "vacated_evidence": False,
         "coast_occluded": False,
     },
@@ -96,7 +97,7 @@ PAPER: dict[str, dict[str, Any]] = {
 #: changed, and those changed since, restored. Every result measured before it was run with
 #: these.
 BEFORE_ELIMINATION: dict[str, dict[str, Any]] = {
-    "tracker": {"accel_noise_std": 0.6, "maneuver": True},
+    "tracker": {"accel_noise_std": 0.6, "maneuver": True, "evidence_window": None},
     "planner": {"blocked_own_clearance": False},
     "gvo": {
         "path_static_range": False,

@@ -115,6 +115,22 @@ def test_the_truth_is_taken_at_the_scan_time_between_logged_steps(tmp_path):
     assert s.velocity_mahalanobis_d2 == pytest.approx([0.25] * 23, abs=1e-6)
 
 
+def test_a_walker_tracked_but_not_flagged_moving_is_a_miss_counted_as_unflagged(tmp_path):
+    """The walker's track follows them from 0.5 s, flagged moving only from 1.5 s: the 10
+    scans 0.5 .. 1.4 are misses with a track on them (unflagged), the 6 after recalled; a
+    standing track 1 m away is on no one."""
+    scans = np.round(np.arange(0, 2.001, 0.1), 6)
+    tracks = [
+        _track(t, 1, 1.0 + t, 2.5, 1.0, 0.0, 0.01, moving=int(t >= 1.5 - 1e-9))
+        for t in scans
+        if t >= 0.5 - 1e-9
+    ]
+    tracks += [_track(t, 2, 3.5, 1.0, 0.0, 0.0, 0.01, moving=0) for t in scans]
+    _write_run(tmp_path / "run", tracks)
+    s = score_episode_dir(tmp_path / "run")
+    assert (s.visible_scans, s.recalled_scans, s.unflagged_scans) == (16, 6, 10)
+
+
 def test_a_person_comes_into_view_and_recall_waits_for_the_settle_time(tmp_path):
     _write_run(tmp_path / "run", [], labels_from=1.0)
     s = score_episode_dir(tmp_path / "run")

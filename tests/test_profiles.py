@@ -51,7 +51,13 @@ ADDITIONS_OFF = {
         "start_turn_rate": None,
         "blocked_own_clearance": False,
     },
-    "tracker": {"maneuver": False, "reacquire": False, "coast_unseen": False},
+    "tracker": {
+        "maneuver": False,
+        "reacquire": False,
+        "coast_unseen": False,
+        "free_space_evidence": False,
+        "evidence_window": None,
+    },
 }
 
 
@@ -76,7 +82,12 @@ def test_the_paper_profile_switches_every_addition_off():
 #: What the backward elimination switched off or changed (docs/gvo.md), with the value it
 #: had before; written out here, not read from the profile under test.
 ELIMINATED = {
-    "tracker": {"accel_noise_std": (0.9, 0.6), "maneuver": (False, True)},
+    # evidence_window not by the elimination: on after it (docs/perception.md)
+    "tracker": {
+        "accel_noise_std": (0.9, 0.6),
+        "maneuver": (False, True),
+        "evidence_window": (1.0, None),
+    },
     # not by the elimination: switched on after it (docs/planner.md)
     "planner": {"blocked_own_clearance": (True, False)},
     "gvo": {

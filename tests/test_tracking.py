@@ -244,6 +244,48 @@ def test_a_track_moves_only_on_floor_seen_free():
     assert _walk(True, on).evidence.tolist() == [45]
 
 
+def _slide_after_evidence(params, n_free=15, n=60):
+    """A target at 1 m/s along x whose first ``n_free`` measurements stood on floor seen free
+    and the rest on cells no beam passed (a walker's track slid onto a wall); the moving
+    flag at every scan."""
+    state, flags = TrackState.empty(0.0), []
+    for k in range(n):
+        z = np.array([[1.0 + k * DT, 2.0]])
+        seen = np.array([k < n_free])
+        state = tracker_step(state, k * DT, z, R[None], params, seen_free=seen)
+        flags.append(bool(state.moving[0]))
+    return state, flags
+
+
+def test_the_evidence_window_drops_the_flag_once_the_evidence_is_that_old():
+    """With ``evidence_window`` 1 s the flag holds while the last measurement on seen-free
+    floor is at most 1 s old (scan 14 at 14 / 15 s) and drops after (from scan 30: 30 / 15 s
+    = 2 s, one period past 14 / 15 + 1 s); without the window evidence once is enough."""
+    on = TrackerParams(free_space_evidence=True, motion_evidence=2, evidence_window=1.0)
+    state, flags = _slide_after_evidence(on)
+    assert state.evidence.tolist() == [15]
+    assert state.evidence_t[0] == pytest.approx(14 * DT)
+    last = 14 * DT + 1.0
+    for k, moving in enumerate(flags):
+        if 5 <= k and k * DT <= last + 1e-9:
+            assert moving, k
+        if k * DT > last + 1e-9:
+            assert not moving, k
+    _, off = _slide_after_evidence(dc.replace(on, evidence_window=None))
+    assert all(off[5:])
+
+
+def test_the_evidence_window_keeps_a_walker_whose_evidence_keeps_coming():
+    on = TrackerParams(free_space_evidence=True, motion_evidence=2, evidence_window=0.5)
+    assert _walk(True, on).moving.tolist() == [True]
+    assert _walk(True, on).evidence_t[0] == pytest.approx(44 * DT)
+
+
+def test_the_evidence_window_rejects_an_impossible_value():
+    with pytest.raises(ValueError, match="evidence_window"):
+        TrackerParams(evidence_window=0.0)
+
+
 def _walk_away(params, sensor):
     """A target at 1 m/s along x from (1, 2), its measurements never on floor seen free, the
     clusterer naming it vacated every other scan (another track the others)."""

@@ -32,7 +32,9 @@ Drake Context, which deep-copies it on every update). One scan is one :func:`tra
    significant (``v^T P_v^-1 v > moving_chi2``), with hysteresis (it stays moving while the
    speed is above half the threshold); with ``free_space_evidence`` (beyond the paper) also
    only once ``motion_evidence`` of the track's measurements stood where the map had seen free
-   floor (``Clusters.seen_free``): a changing centroid alone is no evidence of motion.
+   floor (``Clusters.seen_free``): a changing centroid alone is no evidence of motion; with
+   ``evidence_window`` it starts and stays moving only while the last such measurement is
+   at most that old (evidence earned once does not last).
 """
 
 import dataclasses as dc
@@ -80,10 +82,13 @@ class TrackState:
     radius: np.ndarray | None = None  # (K,) m, each person's radius estimate
     radius_var: np.ndarray | None = None  # (K,) m^2
     evidence: np.ndarray | None = None  # (K,) int, measurements that stood on seen-free floor
+    evidence_t: np.ndarray | None = None  # (K,) s, the last such measurement's time (-inf: none)
 
     def __post_init__(self) -> None:
         if self.evidence is None:
             object.__setattr__(self, "evidence", np.zeros(len(self.ids), np.int64))
+        if self.evidence_t is None:
+            object.__setattr__(self, "evidence_t", np.full(len(self.ids), -np.inf))
         if self.radius is None:
             object.__setattr__(self, "radius", np.full(len(self.ids), 0.3))
         if self.radius_var is None:
@@ -122,6 +127,7 @@ class TrackState:
             radius=self.radius[keep],
             radius_var=self.radius_var[keep],
             evidence=self.evidence[keep],
+            evidence_t=self.evidence_t[keep],
         )
 
 
@@ -335,7 +341,11 @@ def implausibly_fast(state: TrackState, params: TrackerParams) -> np.ndarray:
 
 
 def moving_flags(state: TrackState, params: TrackerParams) -> np.ndarray:
-    """(K,) bool: the speed is above moving_speed and significant; hysteresis to half."""
+    """(K,) bool: the speed is above moving_speed and significant; hysteresis to half.
+
+    With ``free_space_evidence``, a track starts moving only once ``motion_evidence`` of its
+    measurements brought evidence of motion; with ``evidence_window`` as well, it starts and
+    stays moving only while its last such measurement is at most that old."""
     if len(state) == 0:
         return np.zeros(0, bool)
     v = state.x[:, 2:]
@@ -343,9 +353,13 @@ def moving_flags(state: TrackState, params: TrackerParams) -> np.ndarray:
     Pv = state.P[:, 2:, 2:]
     significance = np.einsum("ki,kij,kj->k", v, np.linalg.inv(Pv), v)
     start = (speed > params.moving_speed) & (significance > params.moving_chi2)
+    keep = state.moving & (speed > 0.5 * params.moving_speed)
     if params.free_space_evidence:
         start &= state.evidence >= params.motion_evidence
-    keep = state.moving & (speed > 0.5 * params.moving_speed)
+        if params.evidence_window is not None:
+            recent = state.t - state.evidence_t <= params.evidence_window + 1e-9
+            start &= recent
+            keep &= recent
     return start | keep
 
 
@@ -450,13 +464,18 @@ def tracker_step(
             r_mean[rows], r_var[rows], radii[cols], radius_vars[cols], params.radius_floor_std**2
         )
         evidence = state.evidence.copy()
-        evidence[rows] += seen_free[cols]
+        brought = seen_free[cols].copy()
         if params.vacated_evidence and vacated is not None and len(vacated) and sensor:
             # A track seen this scan whose earlier cells the beams now cross, going away from
             # the sensor along its line of sight (where floor seen free cannot show).
             away = _going_away(state.x[rows], sensor)
-            evidence[rows] += np.isin(state.ids[rows], vacated) & ~seen_free[cols] & away
-        state = dc.replace(state, radius=r_mean, radius_var=r_var, evidence=evidence)
+            brought |= np.isin(state.ids[rows], vacated) & away
+        evidence[rows] += brought
+        evidence_t = state.evidence_t.copy()
+        evidence_t[rows[brought]] = state.t
+        state = dc.replace(
+            state, radius=r_mean, radius_var=r_var, evidence=evidence, evidence_t=evidence_t
+        )
     misses = state.misses.copy()
     unseen = np.zeros(len(state), bool)
     if params.coast_unseen and sensor is not None and len(lost):
@@ -505,6 +524,9 @@ def tracker_step(
             radius=np.concatenate([state.radius, r0]),
             radius_var=np.concatenate([state.radius_var, v0r]),
             evidence=np.concatenate([state.evidence, seen_free[new].astype(np.int64)]),
+            evidence_t=np.concatenate(
+                [state.evidence_t, np.where(seen_free[new], state.t, -np.inf)]
+            ),
         )
     confirmed = state.confirmed(params)
     limit = np.where(confirmed, params.max_misses, params.tentative_max_misses)
