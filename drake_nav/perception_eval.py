@@ -362,8 +362,8 @@ def score_episode_dir(
             j = int(np.argmin(dist))
             if dist[j] > match_radius:
                 if len(still):
-                    near = np.hypot(tk["px"][still] - people[p][0], tk["py"][still] - people[p][1])
-                    out.unflagged_scans += int(np.any(near <= match_radius))
+                    gap = np.hypot(tk["px"][still] - people[p][0], tk["py"][still] - people[p][1])
+                    out.unflagged_scans += int(np.any(gap <= match_radius))
                 continue
             out.recalled_scans += 1
             r = rows[j]
