@@ -69,6 +69,7 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "with_vacated_evidence": ("default", ("tracker.vacated_evidence=true",)),
     "with_overtake": ("default", ("planner.overtake_lookahead=4.0",)),
     "with_coast_occluded": ("default", ("tracker.coast_occluded=true",)),
+    "with_free_min_view": ("default", ("clusterer.free_min_view=0.2",)),
     "with_path_static_range": ("default", ("gvo.path_static_range=true",)),
     "with_coast_unseen": ("default", ("tracker.coast_unseen=true",)),
     "with_start_turn": ("default", ("planner.start_turn_rate=0.75",)),

@@ -21,6 +21,10 @@ then scores each episode's tracks against the simulator's truth
   errors' inside the velocity covariance's (no target; what the GVO's t^2 Sigma_v grows from);
 - clusterer + tracker ms per scan (median of the per-episode p50 sums; target <= 3 ms), and
   the episode's outcome and time to goal.
+
+With a sweep (``--set F=A,B``) each value is reported on its own, then each against the
+first, paired by scenario and seed: the pooled differences with bootstrap 95% intervals
+(``perception_switch.paired_rate_difference``).
 """
 
 import argparse
@@ -28,6 +32,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from perception_switch import MEASURES, counts, paired_rate_difference, pooled
 
 from drake_nav.perception_eval import score_episode_dir
 from drake_nav.rooms import write_room
@@ -72,25 +80,73 @@ def _line(name, pooled, extra=""):
     )
 
 
+def episode_groups(rows: dict, runs: Path) -> dict:
+    """The bench's scored episodes by (kind, method, sweep): kind ``rooms`` or ``stress``,
+    sweep the row's ((SECTION.FIELD, value), ...) of a ``--set F=A,B`` sweep (``()``
+    without). Each item is (scenario, seed, row, run directory); error rows and runs without
+    scans are left out."""
+    from drake_nav.sweep import combination_slug
+
+    groups: dict = {}
+    for key, row in sorted(rows.items(), key=lambda kv: (kv[0][3], kv[0][0], kv[0][1], kv[0][2])):
+        scen, method, seed, sweep = key
+        name = f"{scen}_{method}_{seed}"
+        run = runs / (f"{name}_{combination_slug(sweep)}" if sweep else name)
+        if row["outcome"] == "error" or not (run / "scans.npz").is_file():
+            continue
+        kind = "rooms" if scen.startswith("room_") else "stress"
+        groups.setdefault((kind, method, sweep), []).append((scen, seed, row, run))
+    return groups
+
+
+def paired_arms(groups: dict) -> str:
+    """Each swept arm against the sweep's first, paired by (scenario, seed) within a kind and
+    method: the pooled measures' differences (arm - first) with their bootstrap 95% intervals
+    (``perception_switch.paired_rate_difference``); empty without a sweep."""
+    lines = []
+    for kind, method in dict.fromkeys((k, m) for k, m, _s in groups):
+        arms = [(sw, items) for (k, m, sw), items in groups.items() if (k, m) == (kind, method)]
+        if len(arms) < 2:
+            continue
+        first_sweep, first = arms[0]
+        base = {(sc, seed): counts(score) for sc, seed, _r, score in first}
+        name = ", ".join(f"{f}={v}" for f, v in first_sweep)
+        lines += [f"\n### {kind}, {method}: each arm against {name}, paired\n"]
+        lines += ["| arm | pairs | " + " | ".join(MEASURES) + " |"]
+        lines += ["|---|---:|" + "---|" * len(MEASURES)]
+        for sweep, items in arms[1:]:
+            arm = {(sc, seed): counts(score) for sc, seed, _r, score in items}
+            keys = sorted(set(base) & set(arm))
+            a, b = {k: base[k] for k in keys}, {k: arm[k] for k in keys}
+            cells = []
+            for m in MEASURES:
+                d, lo, hi = paired_rate_difference(a, b, m)
+                mark = " **" if lo > 0 or hi < 0 else ""
+                v = pooled(list(b.values()), m)
+                cells.append(
+                    f"{100 * v:.1f}%, {100 * d:+.1f} ({100 * lo:+.1f}, {100 * hi:+.1f}){mark}"
+                )
+            label = ", ".join(f"{f}={v}" for f, v in sweep)
+            lines.append(f"| {label} | {len(keys)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
 def report(out: Path) -> None:
     from drake_nav.results_file import read_results
 
     rows, _ = read_results(out / "bench" / "results.csv")
-    groups: dict = {}
-    for key, row in sorted(rows.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2])):
-        scen, method, seed, _sweep = key
-        run = out / "bench" / "runs" / f"{scen}_{method}_{seed}"
-        if row["outcome"] == "error" or not (run / "scans.npz").is_file():
-            continue
-        kind = "rooms" if scen.startswith("room_") else "stress"
-        groups.setdefault((kind, method), []).append((scen, seed, row, score_episode_dir(run)))
+    groups = {
+        k: [(scen, seed, row, score_episode_dir(run)) for scen, seed, row, run in items]
+        for k, items in episode_groups(rows, out / "bench" / "runs").items()
+    }
     head = (
         "| scenario | phantom rate | recall | misses with a still track | pos RMSE (m) "
         "| vel RMSE (m/s) | in 68% | in 95% "
         "| velocity in 68% / 95% | ms/scan |"
     )
-    for (kind, method), items in groups.items():
-        print(f"\n### {kind}, {method}: {len(items)} episodes\n")
+    for (kind, method, sweep), items in groups.items():
+        swept = "".join(f", {f}={v}" for f, v in sweep)
+        print(f"\n### {kind}, {method}{swept}: {len(items)} episodes\n")
         print(head + " outcome | time (s) |")
         print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
         for scen, seed, row, s in items:
@@ -101,6 +157,7 @@ def report(out: Path) -> None:
         ok = [r for _s, _d, r, _x in items if r["outcome"] == "success"]
         ttg = np.mean([r["time_to_goal"] for r in ok]) if ok else float("nan")
         print(_line("**all**", pooled, f" {len(ok)}/{len(items)} success | {ttg:.1f} |"))
+    print(paired_arms(groups), end="")
     print(
         "\ntargets: phantom <= 5% (moonshot 1%), recall >= 95%, pos RMSE <= 0.10 m, vel RMSE "
         "<= 0.20 m/s, 68% ellipse 60-76%, 95% ellipse >= 90%, <= 3 ms per scan"

@@ -46,14 +46,16 @@ def pooled(episodes: list, measure: str) -> float:
 
 def paired_rate_difference(on: dict, off: dict, measure: str, draws: int = 2000, seed: int = 0):
     """(off - on, low, high): the pooled ratio's difference and its bootstrap 95% interval,
-    seeds resampled with their two episodes together. on, off: {seed: counts(...)}."""
+    seeds resampled with their two episodes together. on, off: {seed: counts(...)}; a seed
+    may be any sortable key, e.g. (scenario, seed)."""
     seeds = sorted(set(on) & set(off))
     rng = np.random.default_rng(seed)
 
     def diff(idx):
         return pooled([off[s] for s in idx], measure) - pooled([on[s] for s in idx], measure)
 
-    stats = [diff(rng.choice(seeds, len(seeds))) for _ in range(draws)]
+    n = len(seeds)
+    stats = [diff([seeds[i] for i in rng.integers(0, n, n)]) for _ in range(draws)]
     lo, hi = np.nanpercentile(stats, [2.5, 97.5])
     return diff(seeds), float(lo), float(hi)
 

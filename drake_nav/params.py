@@ -149,6 +149,12 @@ class ClustererParams(_Validated):
     # the tracker's evidence of motion (TrackerParams.free_space_evidence)
     free_log_odds: float = num(1.0, gt=0.0)
     free_share: float = num(0.6, gt=0.0, le=1.0)
+    # a cluster counts as standing on floor seen free only if its returns cover at least this
+    # share of the beams a person of person_radius subtends at its range (None: any number of
+    # returns): the phantoms' evidence came from clusters of 3-4 returns (median) on static
+    # structure, a walker's from 14 or more. Off (0.2 chosen on development rooms): on
+    # never-seen rooms phantoms fell 6.2% -> 1.2% but recall 93.0% -> 91.0% (docs/perception.md)
+    free_min_view: float | None = num(None, gt=0.0, le=1.0)
     # the pose estimate's white noise (odometry position and yaw std) is added to each fitted
     # centre's covariance (False: the fit's own only): with a noisy pose the walls "walked"
     # and the 95% ellipse held 29% of the true positions (stress_odometry_noise)

@@ -385,3 +385,66 @@ def test_the_committed_elimination_is_what_its_rows_say(capsys):
             f"| confirm | final vs base (seeds from {record['confirm']['first_seed']}) "
             f"| {suite} | {d['episodes']} | {d['success'][0]} / {d['success'][1]} |" in table
         )
+
+
+def test_perception_clutter_groups_a_sweeps_episodes_by_its_values(tmp_path):
+    """Each swept value is its own group, read from its own run directory; error rows and
+    runs without scans are left out."""
+    from perception_clutter import episode_groups
+
+    a, b = (("clusterer.free_min_view", "0.2"),), (("clusterer.free_min_view", "0.3"),)
+    rows = {
+        ("room_1", "gvo_rrt", 7, a): {"outcome": "success"},
+        ("room_1", "gvo_rrt", 7, b): {"outcome": "success"},
+        ("stress_fast_people", "gvo_rrt", 7, b): {"outcome": "collision"},
+        ("room_2", "gvo_rrt", 7, b): {"outcome": "error"},
+        ("room_3", "gvo_rrt", 7, b): {"outcome": "timeout"},  # no scans kept
+    }
+    for name in (
+        "room_1_gvo_rrt_7_clusterer.free_min_view=0.2",
+        "room_1_gvo_rrt_7_clusterer.free_min_view=0.3",
+        "stress_fast_people_gvo_rrt_7_clusterer.free_min_view=0.3",
+        "room_2_gvo_rrt_7_clusterer.free_min_view=0.3",
+    ):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "scans.npz").write_bytes(b"")
+    got = episode_groups(rows, tmp_path)
+    assert sorted(got) == [
+        ("rooms", "gvo_rrt", a),
+        ("rooms", "gvo_rrt", b),
+        ("stress", "gvo_rrt", b),
+    ]
+    assert [(s, r.name) for s, _seed, _row, r in got[("rooms", "gvo_rrt", b)]] == [
+        ("room_1", "room_1_gvo_rrt_7_clusterer.free_min_view=0.3")
+    ]
+    assert got[("stress", "gvo_rrt", b)][0][2]["outcome"] == "collision"
+    plain = episode_groups({("room_1", "gvo_rrt", 7, ()): {"outcome": "success"}}, tmp_path)
+    assert plain == {}  # room_1_gvo_rrt_7 was never run
+
+
+def test_perception_clutter_pairs_each_arm_with_the_first_by_room():
+    """Arm b has 10 fewer phantom track-scans of 100 in each of four rooms: -10 pp, an interval
+    that excludes 0 (every resample is -10); recall is the same: 0 (0, 0)."""
+    from types import SimpleNamespace
+
+    from perception_clutter import paired_arms
+
+    def score(phantoms):
+        return SimpleNamespace(
+            phantom_track_scans=phantoms,
+            moving_track_scans=100,
+            recalled_scans=9,
+            visible_scans=10,
+            mahalanobis_d2=np.array([1.0, 9.0]),
+        )
+
+    a, b = (("clusterer.free_min_view", "null"),), (("clusterer.free_min_view", "0.2"),)
+    groups = {
+        ("rooms", "gvo_rrt", a): [(f"room_{k}", 7, {}, score(20)) for k in range(4)],
+        ("rooms", "gvo_rrt", b): [(f"room_{k}", 7, {}, score(10)) for k in range(4)],
+    }
+    text = paired_arms(groups)
+    assert "each arm against clusterer.free_min_view=null" in text
+    line = next(s for s in text.splitlines() if s.startswith("| clusterer.free_min_view=0.2"))
+    assert "| 4 | 10.0%, -10.0 (-10.0, -10.0) ** | 90.0%, +0.0 (+0.0, +0.0) |" in line
+    assert paired_arms({("rooms", "gvo_rrt", a): groups[("rooms", "gvo_rrt", a)]}) == ""

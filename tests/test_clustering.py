@@ -87,3 +87,53 @@ def test_pose_uncertainty_matches_sampled_pose_errors():
     assert u @ got @ u == pytest.approx(0.02**2)
     normal = np.array([-u[1], u[0]])
     assert normal @ got @ normal == pytest.approx(0.02**2 + (4.0 * 0.02) ** 2)
+
+
+def test_person_beams_is_the_angle_a_person_subtends_over_the_beam_step():
+    from drake_nav.algorithms.clustering import beam_spacing, person_beams
+
+    assert beam_spacing(np.linspace(-2.0, 2.0, 401)) == pytest.approx(0.01)
+    assert beam_spacing(np.zeros(1)) == pytest.approx(np.pi)
+    # r / d = 1/2: the person subtends 2 asin(1/2) = pi / 3 rad
+    got = person_beams(np.array([0.6, 0.1]), 0.3, np.pi / 300)
+    np.testing.assert_allclose(got, [100.0, 300.0])  # inside the person: the half-turn
+
+
+@pytest.mark.parametrize("view", [None, 0.3])
+def test_a_handful_of_returns_on_floor_seen_free_is_evidence_only_without_free_min_view(view):
+    """A person 3 m ahead seen whole, and a fragment of three returns 3 m to the side, both on
+    floor the map saw free: the person is on floor seen free either way, the fragment only
+    without ``free_min_view`` (0.3 of the ~35 beams a person would subtend there: 11 needed)."""
+    import dataclasses as dc
+
+    from perception_cases import room_ranges
+
+    from drake_nav.algorithms.clustering import process_scan
+    from drake_nav.algorithms.raycast import ray_circles_2d
+
+    params = dc.replace(ClustererParams(), free_min_view=view)
+    grid = MapGrid.around([0, 0, 10, 8], 1.0, 0.05)
+    pose = np.array([2.0, 4.0, 0.0])
+    angles = np.linspace(-2.3, 2.3, 811)
+    d = np.column_stack([np.cos(angles), np.sin(angles)])
+    ranges = np.minimum(
+        room_ranges(pose[:2], angles),
+        ray_circles_2d(pose[:2], d, np.array([[5.0, 4.0]]), np.array([0.3]))[0],
+    )
+    side = np.argsort(np.abs(angles - np.pi / 2))[:3]  # three beams at +90 deg
+    ranges[side] = 3.0
+    log_odds = np.zeros(grid.shape)
+    ij = np.indices(grid.shape)
+    xc = grid.origin[0] + (ij[1] + 0.5) * grid.resolution
+    yc = grid.origin[1] + (ij[0] + 0.5) * grid.resolution
+    log_odds[(xc > 0.5) & (xc < 9.5) & (yc > 0.5) & (yc < 7.5)] = -1.2  # floor seen free
+    none = np.zeros(0, bool)
+    res = process_scan(
+        ranges, angles, pose, np.zeros((0, 2)), none, none, log_odds, grid, params, 0.02
+    )
+    person = np.argmin(np.linalg.norm(res.centers - [5.0, 4.0], axis=1))
+    fragment = np.argmin(np.linalg.norm(res.centers - [2.0, 7.0], axis=1))
+    assert np.linalg.norm(res.centers[person] - [5.0, 4.0]) < 0.1
+    assert np.linalg.norm(res.centroids[fragment] - [2.0, 7.0]) < 0.1
+    assert res.seen_free[person]
+    assert res.seen_free[fragment] == (view is None)

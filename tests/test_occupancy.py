@@ -209,3 +209,15 @@ def test_a_track_whose_returns_lie_beyond_its_own_marks_has_vacated_them(moved):
     assert (
         len(vacated_tracks(owners, np.zeros(grid.shape), 0.5, grid, sensor, ends, on_track)) == 0
     )
+
+
+def test_seen_free_needs_the_minimum_returns_when_given():
+    from drake_nav.algorithms.occupancy import MapGrid, seen_free
+
+    grid = MapGrid.around([0.0, 0.0, 4.0, 4.0], 0.0, 0.05)
+    log_odds = np.full(grid.shape, -1.2)  # all floor seen free
+    arc = 0.25 * np.column_stack([np.cos(np.linspace(-1, 1, 10)), np.sin(np.linspace(-1, 1, 10))])
+    clusters = [arc + np.array([1.0, 2.0]), arc[:3] + np.array([3.0, 2.0])]
+    assert seen_free(clusters, log_odds, grid, 1.0, 0.6).tolist() == [True, True]
+    got = seen_free(clusters, log_odds, grid, 1.0, 0.6, min_returns=np.array([10.0, 3.5]))
+    assert got.tolist() == [True, False]

@@ -44,9 +44,11 @@ __all__ = [
     "ScanClassification",
     "add_pose_uncertainty",
     "arc_is_convex",
+    "beam_spacing",
     "cluster_stats",
     "dbscan_labels",
     "extends_mapped_surface",
+    "person_beams",
     "process_scan",
     "scan_points_world",
 ]
@@ -228,6 +230,24 @@ def extends_mapped_surface(
     return False
 
 
+def beam_spacing(angles: np.ndarray) -> float:
+    """rad, the scan's angular step (the median between neighbouring beams; pi for fewer than
+    two beams)."""
+    a = np.asarray(angles, float)
+    if len(a) < 2:
+        return float(np.pi)
+    return float(max(np.median(np.abs(np.diff(a))), 1e-9))
+
+
+def person_beams(distance: np.ndarray, radius: float, spacing: float) -> np.ndarray:
+    """How many beams, ``spacing`` rad apart, a cylinder of ``radius`` m at ``distance`` m
+    (from the sensor to the returns' mean) subtends: 2 asin(r / d) / spacing (pi / spacing
+    where the sensor is inside it)."""
+    d = np.asarray(distance, float)
+    ratio = np.clip(radius / np.maximum(d, 1e-9), 0.0, 1.0)
+    return 2.0 * np.arcsin(ratio) / spacing
+
+
 def arc_is_convex(points: np.ndarray, sensor: np.ndarray, radius: float, noise_std: float):
     """Whether a cluster bulges toward the sensor like the near side of a person.
 
@@ -386,8 +406,15 @@ def process_scan(
     keep = np.array(keep, np.int64)
     n = len(fits)
     centers = np.array([f.center for f in fits]).reshape(n, 2)
+    kept_points = [pts[members[k]] for k in keep]
+    min_returns = None
+    if params.free_min_view is not None:
+        ranges_to = np.array([np.linalg.norm(p.mean(axis=0) - sensor) for p in kept_points])
+        min_returns = params.free_min_view * person_beams(
+            ranges_to, params.person_radius, beam_spacing(angles)
+        )
     free = seen_free(
-        [pts[members[k]] for k in keep], log_odds, grid, params.free_log_odds, params.free_share
+        kept_points, log_odds, grid, params.free_log_odds, params.free_share, min_returns
     )
     return ScanClassification(
         beam_class=beam_class,

@@ -67,7 +67,12 @@ def explained_by_map(
 
 
 def seen_free(
-    points: list[np.ndarray], log_odds: np.ndarray, grid: MapGrid, level: float, share: float
+    points: list[np.ndarray],
+    log_odds: np.ndarray,
+    grid: MapGrid,
+    level: float,
+    share: float,
+    min_returns: np.ndarray | None = None,
 ) -> np.ndarray:
     """(C,) bool: at least ``share`` of each cluster's returns fell on cells the map had seen
     free (log-odds at most ``-level``; cells off the grid count as unknown, 0).
@@ -78,11 +83,14 @@ def seen_free(
     cluster grows and its fitted centre slides as the robot reveals it; range noise spills a
     minority of them into the free cell in front. (The fitted centre is no such cue: behind a
     thin pillar or a small block's corner lies floor the robot saw from elsewhere.)
+
+    With ``min_returns`` ((C,) counts), a cluster with fewer returns than its count is never
+    on floor seen free: a share of a handful of returns is no evidence.
     """
     out = np.zeros(len(points), bool)
     flat_lo = log_odds.ravel()
     for k, pts in enumerate(points):
-        if len(pts) == 0:
+        if len(pts) == 0 or (min_returns is not None and len(pts) < min_returns[k]):
             continue
         flat, inside = grid.flat_index(pts)
         values = np.where(inside, flat_lo[np.where(inside, flat, 0)], 0.0)
