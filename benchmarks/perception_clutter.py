@@ -4,7 +4,7 @@ cluttered rooms (never used for tuning) and the stress suite.
     python benchmarks/perception_clutter.py --out DIR [--rooms 20] [--first-seed 5000]
         [--seeds 1] [--first-episode-seed 0] [--no-stress] [--methods gvo_rrt] [--jobs 2]
         [--profile P] [--set F=V ...]
-    python benchmarks/perception_clutter.py --out DIR --report
+    python benchmarks/perception_clutter.py --out DIR --report [--against BASE]
 
 Writes ``--rooms`` random rooms (``drake_nav.rooms.random_room``, seeds ``--first-seed`` on:
 10 x 10 m, 6-15 blocks, 0-8 pillars, 1-5 walkers on random routes) to ``DIR/rooms/``, runs them
@@ -24,7 +24,8 @@ then scores each episode's tracks against the simulator's truth
 
 With a sweep (``--set F=A,B``) each value is reported on its own, then each against the
 first, paired by scenario and seed: the pooled differences with bootstrap 95% intervals
-(``perception_switch.paired_rate_difference``).
+(``perception_switch.paired_rate_difference``). ``--report --against BASE`` pairs DIR's
+episodes with another run's (e.g. the default in BASE, a set of overrides in DIR).
 """
 
 import argparse
@@ -131,14 +132,29 @@ def paired_arms(groups: dict) -> str:
     return "\n".join(lines) + ("\n" if lines else "")
 
 
-def report(out: Path) -> None:
+def scored_groups(out: Path, label: tuple = ()) -> dict:
+    """:func:`episode_groups` of the bench in ``out`` with each episode scored; ``label``
+    ((name, value), ...) is put before each group's sweep."""
     from drake_nav.results_file import read_results
 
     rows, _ = read_results(out / "bench" / "results.csv")
-    groups = {
-        k: [(scen, seed, row, score_episode_dir(run)) for scen, seed, row, run in items]
-        for k, items in episode_groups(rows, out / "bench" / "runs").items()
+    return {
+        (kind, method, (*label, *sweep)): [
+            (scen, seed, row, score_episode_dir(run)) for scen, seed, row, run in items
+        ]
+        for (kind, method, sweep), items in episode_groups(rows, out / "bench" / "runs").items()
     }
+
+
+def report(out: Path, against: Path | None = None) -> None:
+    """Print the tables of ``out``; with ``against``, that directory's episodes first (the
+    base every arm is paired with), its groups labelled ``bench=against``."""
+    groups = {}
+    if against is not None:
+        groups.update(scored_groups(against, (("bench", str(against)),)))
+        groups.update(scored_groups(out, (("bench", str(out)),)))
+    else:
+        groups = scored_groups(out)
     head = (
         "| scenario | phantom rate | recall | misses with a still track | pos RMSE (m) "
         "| vel RMSE (m/s) | in 68% | in 95% "
@@ -177,6 +193,11 @@ def main() -> None:
     p.add_argument("--profile", default="default")
     p.add_argument("--set", action="append", default=[])
     p.add_argument("--report", action="store_true", help="only score an existing DIR")
+    p.add_argument(
+        "--against",
+        metavar="BASE",
+        help="with --report: pair DIR's episodes with those of another run of this benchmark",
+    )
     args = p.parse_args()
     out = Path(args.out)
     if not args.report:
@@ -204,7 +225,7 @@ def main() -> None:
             first_seed=args.first_episode_seed,
             **common,
         )
-    report(out)
+    report(out, Path(args.against) if args.against else None)
 
 
 if __name__ == "__main__":

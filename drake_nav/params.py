@@ -149,12 +149,14 @@ class ClustererParams(_Validated):
     # the tracker's evidence of motion (TrackerParams.free_space_evidence)
     free_log_odds: float = num(1.0, gt=0.0)
     free_share: float = num(0.6, gt=0.0, le=1.0)
-    # a cluster counts as standing on floor seen free only if its returns cover at least this
-    # share of the beams a person of person_radius subtends at its range (None: any number of
-    # returns): the phantoms' evidence came from clusters of 3-4 returns (median) on static
-    # structure, a walker's from 14 or more. Off (0.2 chosen on development rooms): on
-    # never-seen rooms phantoms fell 6.2% -> 1.2% but recall 93.0% -> 91.0% (docs/perception.md)
-    free_min_view: float | None = num(None, gt=0.0, le=1.0)
+    # a cluster counts as standing on floor seen free (and its track as having vacated its
+    # marks, tracker.vacated_evidence) only if its returns cover at least this share of the
+    # beams a person of person_radius subtends at its range (None: any number of returns): the
+    # phantoms' evidence came from clusters of 3-4 returns (median) on static structure, a
+    # walker's from 14 or more. Chosen 0.2 on development rooms; with vacated_evidence,
+    # measured on never-seen ones: phantoms 6.9% -> 2.9%, recall 88.8% -> 92.8%
+    # (docs/perception.md)
+    free_min_view: float | None = num(0.2, gt=0.0, le=1.0)
     # the pose estimate's white noise (odometry position and yaw std) is added to each fitted
     # centre's covariance (False: the fit's own only): with a noisy pose the walls "walked"
     # and the 95% ellipse held 29% of the true positions (stress_odometry_noise)
@@ -216,8 +218,9 @@ class TrackerParams(_Validated):
     # returns marked counts as evidence too (False: floor seen free only): a walker going
     # straight away from the robot steps where their own body hid the floor, stayed
     # `standing`, was mapped across a narrow corridor, and the robot stood behind them for the
-    # rest of the episode (off: measured, it lets clutter through too, docs/perception.md)
-    vacated_evidence: bool = False
+    # rest of the episode. On with clusterer.free_min_view, which keeps the clutter it let
+    # through alone (phantoms 16.6% -> 30.2%) out: measured together, docs/perception.md
+    vacated_evidence: bool = True
     # a confirmed track hidden behind something nearer (every beam across it returns short of
     # it) coasts without counting misses until its position std exceeds unseen_max_std (False:
     # missed, deleted after max_misses): a walker behind a block lost its track within 1 s

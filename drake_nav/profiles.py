@@ -81,7 +81,7 @@ PAPER: dict[str, dict[str, Any]] = {
         "path_static_range": True,
         "static_range_reach": False,
     },
-    "clusterer": {"pose_uncertainty": False, "bounded_clearing": False},
+    "clusterer": {"pose_uncertainty": False, "bounded_clearing": False, "free_min_view": None},
     "tracker": {
         "maneuver": False,
         "reacquire": False,
@@ -97,7 +97,13 @@ PAPER: dict[str, dict[str, Any]] = {
 #: changed, and those changed since, restored. Every result measured before it was run with
 #: these.
 BEFORE_ELIMINATION: dict[str, dict[str, Any]] = {
-    "tracker": {"accel_noise_std": 0.6, "maneuver": True, "evidence_window": None},
+    "tracker": {
+        "accel_noise_std": 0.6,
+        "maneuver": True,
+        "evidence_window": None,
+        "vacated_evidence": False,
+    },
+    "clusterer": {"free_min_view": None},
     "planner": {"blocked_own_clearance": False},
     "gvo": {
         "path_static_range": False,

@@ -137,3 +137,44 @@ def test_a_handful_of_returns_on_floor_seen_free_is_evidence_only_without_free_m
     assert np.linalg.norm(res.centroids[fragment] - [2.0, 7.0]) < 0.1
     assert res.seen_free[person]
     assert res.seen_free[fragment] == (view is None)
+
+
+@pytest.mark.parametrize(
+    ("view", "beams", "vacated"), [(None, 8, [7]), (0.3, 8, []), (0.3, 37, [7])]
+)
+def test_free_min_view_also_asks_the_returns_of_a_track_that_vacated_its_marks(
+    view, beams, vacated
+):
+    """A settled person (track 7) marked the map 3 m ahead and now stands 0.3 m farther: the
+    beams ending on them cross their marks, they vacated them. Seen whole (37 beams) that is
+    evidence with ``free_min_view`` 0.3 too; seen through 8 beams, of the ~35 a person
+    subtends there (11 needed), only without it."""
+    import dataclasses as dc
+
+    from drake_nav.algorithms.clustering import process_scan
+    from drake_nav.algorithms.raycast import ray_circles_2d
+
+    params = dc.replace(ClustererParams(), free_min_view=view)
+    grid = MapGrid.around([0, 0, 6, 4], 0.0, 0.05)
+    pose = np.array([0.5, 2.0, 0.0])
+    angles = np.linspace(-2.3, 2.3, 811)
+    d = np.column_stack([np.cos(angles), np.sin(angles)])
+    before = ray_circles_2d(pose[:2], d, np.array([[3.0, 2.0]]), np.array([0.3]))[0]
+    now = ray_circles_2d(pose[:2], d, np.array([[3.3, 2.0]]), np.array([0.3]))[0]
+    log_odds, owners = np.zeros(grid.shape), np.full(grid.shape, -1)
+    flat, inside = grid.flat_index(
+        pose[:2] + before[np.isfinite(before), None] * d[np.isfinite(before)]
+    )
+    log_odds.ravel()[flat[inside]] = 3.0
+    owners.ravel()[flat[inside]] = 7
+    on = np.flatnonzero(np.isfinite(now))
+    assert len(on) == 37
+    first = len(on) // 2 - beams // 2
+    ranges = np.full(811, np.inf)
+    ranges[on[first : first + beams]] = now[on[first : first + beams]]
+    res = process_scan(
+        ranges, angles, pose, np.array([[3.3, 2.0]]), np.array([False]), np.array([True]),
+        log_odds, grid, params, 0.02, track_ids=np.array([7]), cell_owners=owners,
+    )  # fmt: skip
+    assert len(res.centers) == 1
+    assert res.vacated.tolist() == vacated

@@ -57,7 +57,9 @@ ADDITIONS_OFF = {
         "coast_unseen": False,
         "free_space_evidence": False,
         "evidence_window": None,
+        "vacated_evidence": False,
     },
+    "clusterer": {"pose_uncertainty": False, "bounded_clearing": False, "free_min_view": None},
 }
 
 
@@ -82,12 +84,15 @@ def test_the_paper_profile_switches_every_addition_off():
 #: What the backward elimination switched off or changed (docs/gvo.md), with the value it
 #: had before; written out here, not read from the profile under test.
 ELIMINATED = {
-    # evidence_window not by the elimination: on after it (docs/perception.md)
+    # evidence_window, vacated_evidence and free_min_view not by the elimination: on after it
+    # (docs/perception.md)
     "tracker": {
         "accel_noise_std": (0.9, 0.6),
         "maneuver": (False, True),
         "evidence_window": (1.0, None),
+        "vacated_evidence": (True, False),
     },
+    "clusterer": {"free_min_view": (0.2, None)},
     # not by the elimination: switched on after it (docs/planner.md)
     "planner": {"blocked_own_clearance": (True, False)},
     "gvo": {

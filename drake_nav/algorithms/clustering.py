@@ -416,6 +416,13 @@ def process_scan(
     free = seen_free(
         kept_points, log_odds, grid, params.free_log_odds, params.free_share, min_returns
     )
+    if min_returns is not None and len(vacated) and track_ids is not None:
+        enough = {
+            int(track_ids[o])
+            for o, p, need in zip(owners, kept_points, min_returns, strict=True)
+            if o >= 0 and len(p) >= need
+        }
+        vacated = vacated[np.isin(vacated, list(enough))]
     return ScanClassification(
         beam_class=beam_class,
         static_points=pts[is_static],
