@@ -313,6 +313,11 @@ def process_scan(
     radius less one cell) are set to at most 0. Walking straight at the robot, the person
     hides the spot it left with its own body, so no beam would clear it.
 
+    Evidence of motion, per candidate: on floor seen free (:func:`seen_free`), and the tracks
+    whose returns lie beyond their own marks (:func:`vacated_tracks`); with
+    ``free_min_view``, only from candidates whose returns cover that share of the beams a
+    person subtends at their range (:func:`person_beams`).
+
     Args:
         ranges, angles: the scan (sensor frame).
         pose: the robot's [x, y, yaw] (odometry); the sensor sits on its origin.
